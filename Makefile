@@ -1,0 +1,25 @@
+# Two commands on a fresh machine (Python 3.11 + pip): `make run` and `make test`.
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: run test bench clean
+
+$(STAMP): pyproject.toml constraints.txt
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -c constraints.txt -e ".[pipeline,test]"
+	touch $(STAMP)
+
+run: $(STAMP)
+	NUMBA_NUM_THREADS=1 $(BIN)/python -m mps run config/scenes/dam_break.yaml --out results/dam_break/run.zarr
+
+test: $(STAMP)
+	NUMBA_NUM_THREADS=1 $(BIN)/python -m pytest -q
+
+bench: $(STAMP)
+	NUMBA_NUM_THREADS=1 $(BIN)/python benchmarks/bench_step.py
+
+clean:
+	rm -rf $(VENV) .snakemake .pytest_cache

@@ -1,0 +1,3 @@
+from mps.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,85 @@
+"""Command line: ``python -m mps run SCENE.yaml --out STORE.zarr [--set key=value ...]``.
+
+Exit codes: 0 success; 2 bad input (scene, overrides, files); 3 blow-up (the last state is in
+``STORE.failed.zarr``, not marked complete). Errors are one line on stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+
+def _set_threads(threads: int | None) -> None:
+    if threads is None:
+        return
+    import numba
+
+    if threads < 1 or threads > numba.config.NUMBA_NUM_THREADS:
+        raise ValueError(f"--threads {threads}: must be in 1..{numba.config.NUMBA_NUM_THREADS} "
+                         "(NUMBA_NUM_THREADS)")
+    numba.set_num_threads(threads)
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m mps", description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a scene to t_end and write its Zarr store")
+    run.add_argument("scene", help="scene YAML file (config/scenes/*.yaml)")
+    run.add_argument("--out", required=True, help="output store (directory ending in .zarr)")
+    run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                     help="override a scene key, dotted for nesting (repeatable)")
+    run.add_argument("--initial", help="start from the particles of this store instead of the scene's fill")
+    run.add_argument("--threads", type=int, help="numba threads (default: NUMBA_NUM_THREADS)")
+    run.add_argument("--quiet", action="store_true", help="no progress lines")
+    build = sub.add_parser("build", help="write the initial particles of a scene to a store")
+    build.add_argument("scene")
+    build.add_argument("--out", required=True)
+    build.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    from mps.checks import BlowUp
+    from mps.scene import SceneError, load_scene
+    from mps.store import StoreError
+
+    try:
+        scene = load_scene(args.scene, args.overrides)
+        if args.command == "build":
+            from mps.geometry import build_particles
+            from mps.model import re_max_of_scene
+            from mps.store import particles_dataset, write_store
+
+            try:
+                particles, _, _ = build_particles(scene, re_max_of_scene(scene))
+            except ValueError as err:
+                raise SceneError(str(err)) from None
+            ds = particles_dataset(particles.x, particles.z, particles.u, particles.w, particles.kind)
+            write_store(args.out, {"particles": ds}, {"scene": scene, "particle_counts": particles.counts()})
+            print(f"[mps] wrote {args.out}: {particles.counts()}", file=sys.stderr)
+            return 0
+        _set_threads(args.threads)
+        from mps.run import failed_path, run_to_store
+        from mps.store import read_particles
+
+        initial = read_particles(args.initial) if args.initial else None
+        sim = run_to_store(scene, args.out, initial=initial, log=None if args.quiet else sys.stderr)
+        print(f"[mps] {scene['name']}: done, {sim.state.step} steps in {sim.wall_time:.1f} s "
+              f"({1e3 * sim.wall_time / max(sim.state.step, 1):.1f} ms/step) -> {args.out}", file=sys.stderr)
+        return 0
+    except (SceneError, StoreError, ValueError, FileNotFoundError) as err:
+        print(f"mps: error: {err}", file=sys.stderr)
+        return 2
+    except BlowUp as err:
+        from pathlib import Path
+
+        print(f"mps: {err}; last state in {failed_path(Path(args.out))}", file=sys.stderr)
+        return 3
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("PYTHONHASHSEED", "0")
+    sys.exit(main())

@@ -1,0 +1,173 @@
+"""Lattice fill: a scene -> wall, dummy and fluid particles on one square lattice.
+
+All particles start on the lattice ``((i + 1/2) d0, (j + 1/2) d0)``. Walls are the lattice sites
+outside the wet region within ``n_layers * d0`` of the wall polyline (a staircase along a
+slope). Because fluid and wall share one lattice, every fluid particle whose neighbourhood
+lies inside fluid or wall sees exactly the interior lattice: ``n = n0`` at rest, next to the
+slope too (tested in tests/unit/test_geometry.py).
+
+A wall site with a wet site among its 8 lattice neighbours touches fluid and carries pressure
+(kind ``wall``); the layers behind it only complete the PND (kind ``dummy``). The number of
+layers is the fewest that cover the largest interaction radius the scheme uses:
+``ceil(re_max + 1/2)`` (a fluid particle may sit up to half a spacing from the wall line).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from mps import KIND_DUMMY, KIND_LIQUID, KIND_SOLID, KIND_WALL
+from mps.layouts import Layout, build_layout
+
+
+@dataclass(frozen=True)
+class WallGrid:
+    """Lattice map of wall depth: ``layer[i, j]`` = 0 off the wall, k for the k-th layer.
+
+    Site (i, j) sits at ``(x0 + (i + 1/2) d0, z0 + (j + 1/2) d0)``. Used to detect fluid
+    particles that leak into a wall (deeper than its first layer).
+    """
+
+    x0: float
+    z0: float
+    d0: float
+    layer: np.ndarray  # int8 (nx, nz)
+
+
+def points_in_polygon(px: np.ndarray, pz: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Even-odd ray casting; points exactly on an edge may fall either way."""
+    inside = np.zeros(px.shape, dtype=bool)
+    xs, zs = poly[:, 0], poly[:, 1]
+    n = len(poly)
+    for k in range(n):
+        xa, za, xb, zb = xs[k], zs[k], xs[(k + 1) % n], zs[(k + 1) % n]
+        crosses = (za > pz) != (zb > pz)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x_cross = xa + (pz - za) * (xb - xa) / (zb - za)
+        inside ^= crosses & (px < x_cross)
+    return inside
+
+
+def distance_to_polyline(px: np.ndarray, pz: np.ndarray, line: np.ndarray) -> np.ndarray:
+    dist = np.full(px.shape, np.inf)
+    for (xa, za), (xb, zb) in zip(line[:-1], line[1:], strict=True):
+        dx, dz = xb - xa, zb - za
+        t = np.clip(((px - xa) * dx + (pz - za) * dz) / (dx * dx + dz * dz), 0.0, 1.0)
+        dist = np.minimum(dist, np.hypot(px - (xa + t * dx), pz - (za + t * dz)))
+    return dist
+
+
+def wall_layers(re_max: float) -> int:
+    """Wall + dummy layers needed for interaction radius ``re_max`` (in units of d0)."""
+    return math.ceil(re_max + 0.5)
+
+
+@dataclass(frozen=True)
+class Particles:
+    """Initial particles: positions, velocities, kinds (struct of arrays)."""
+
+    x: np.ndarray
+    z: np.ndarray
+    u: np.ndarray
+    w: np.ndarray
+    kind: np.ndarray  # int8, mps.KIND_*
+
+    def __len__(self) -> int:
+        return len(self.x)
+
+    def counts(self) -> dict[str, int]:
+        from mps import KIND_NAMES
+
+        return {name: int(np.sum(self.kind == k)) for k, name in enumerate(KIND_NAMES)}
+
+    def select(self, mask: np.ndarray) -> Particles:
+        return Particles(self.x[mask], self.z[mask], self.u[mask], self.w[mask], self.kind[mask])
+
+    @staticmethod
+    def concat(parts: list[Particles]) -> Particles:
+        return Particles(*(np.concatenate([getattr(p, f) for p in parts]) for f in ("x", "z", "u", "w", "kind")))
+
+
+def lattice_fill(layout: Layout, fluid: list[dict], d0: float, n_layers: int) -> tuple[Particles, WallGrid]:
+    """Fill ``layout`` with wall/dummy sites and the ``fluid`` regions of a scene."""
+    pad = (n_layers + 1) * d0
+    wx, wz = layout.wall[:, 0], layout.wall[:, 1]
+    i_lo, i_hi = math.floor((wx.min() - pad) / d0), math.ceil((wx.max() + pad) / d0)
+    j_lo, j_hi = math.floor((wz.min() - pad) / d0), math.ceil(_fluid_top(layout, fluid) / d0) + 1
+    j_hi = max(j_hi, math.ceil((wz.max() + pad) / d0))
+    ii, jj = np.meshgrid(np.arange(i_lo, i_hi), np.arange(j_lo, j_hi), indexing="ij")
+    sx, sz = (ii + 0.5) * d0, (jj + 0.5) * d0
+
+    wet = points_in_polygon(sx, sz, layout.wet)
+    dist = distance_to_polyline(sx, sz, layout.wall)
+    is_wall = ~wet & (dist <= n_layers * d0) & (sz <= wz.max())
+    # a wall site touches fluid if one of its 8 lattice neighbours is wet
+    touch = np.zeros_like(is_wall)
+    for di in (-1, 0, 1):
+        for dj in (-1, 0, 1):
+            if di or dj:
+                touch |= _shift(wet, di, dj)
+    kind = np.full(sx.shape, -1, dtype=np.int8)
+    kind[is_wall & touch] = KIND_WALL
+    kind[is_wall & ~touch] = KIND_DUMMY
+
+    free = wet & (kind < 0)
+    for region in fluid:
+        mask = free & _region_mask(region, sx, sz, layout)
+        kind[mask] = KIND_LIQUID if region["phase"] == "liquid" else KIND_SOLID
+        free &= ~mask
+
+    layer = np.where(is_wall, np.ceil(dist / d0), 0).astype(np.int8)
+    grid = WallGrid(x0=i_lo * d0, z0=j_lo * d0, d0=d0, layer=layer)
+
+    # order: fluid first (liquid, solid), then walls, then dummies; lattice order inside each
+    keep = kind >= 0
+    order = np.lexsort((sz[keep], sx[keep], kind[keep]))
+    px, pz, pk = sx[keep][order], sz[keep][order], kind[keep][order]
+    zeros = np.zeros_like(px)
+    return Particles(px, pz, zeros, zeros.copy(), pk), grid
+
+
+def _fluid_top(layout: Layout, fluid: list[dict]) -> float:
+    top = layout.z_wall_top
+    for region in fluid:
+        if "rectangle" in region:
+            top = max(top, region["rectangle"]["z_m"][1])
+        elif "above_bed" in region:
+            x = np.array(region["above_bed"]["x_m"])
+            top = max(top, float(np.nanmax(layout.bed(x))) + region["above_bed"]["height_m"])
+    return top
+
+
+def _shift(a: np.ndarray, di: int, dj: int) -> np.ndarray:
+    out = np.zeros_like(a)
+    nx, nz = a.shape
+    out[max(0, -di):nx - max(0, di), max(0, -dj):nz - max(0, dj)] = a[
+        max(0, di):nx - max(0, -di), max(0, dj):nz - max(0, -dj)
+    ]
+    return out
+
+
+def _region_mask(region: dict, sx: np.ndarray, sz: np.ndarray, layout: Layout) -> np.ndarray:
+    if "rectangle" in region:
+        (x0, x1), (z0, z1) = region["rectangle"]["x_m"], region["rectangle"]["z_m"]
+        return (sx > x0) & (sx < x1) & (sz > z0) & (sz < z1)
+    if "below_level" in region:
+        return sz < region["below_level"]["level_m"]
+    if "above_bed" in region:
+        (x0, x1), height = region["above_bed"]["x_m"], region["above_bed"]["height_m"]
+        bed = layout.bed(sx)
+        return (sx > x0) & (sx < x1) & (sz > bed) & (sz < bed + height)
+    raise ValueError(f"unknown fluid region {sorted(region)}")
+
+
+def build_particles(scene: dict, re_max: float) -> tuple[Particles, WallGrid, Layout]:
+    """Particles, wall grid and layout for a resolved scene."""
+    layout = build_layout(scene["layout"])
+    particles, grid = lattice_fill(layout, scene["fluid"], scene["d0"], wall_layers(re_max))
+    if not np.any(particles.kind <= KIND_SOLID):
+        raise ValueError("scene key fluid: the regions hold no lattice site inside the tank (no fluid particles)")
+    return particles, grid, layout

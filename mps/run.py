@@ -1,0 +1,286 @@
+"""The driver: time loop, output schedule, watches. Model (``mps.model``), stepping
+(``mps.step``) and output (``mps.store``) stay separate; this module only wires them.
+
+Time steps follow eq. (4) and are shortened to land exactly on gauge and snapshot times.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time as wallclock
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from mps import KIND_NAMES, KIND_SOLID
+from mps.checks import BlowUp, Bounds, default_max_speed, fluid_watch
+from mps.geometry import Particles, WallGrid, build_particles
+from mps.layouts import Layout
+from mps.model import Params, State, courant_dt, make_state, params_from_scene, re_max_of_scene
+from mps.probes import GaugeRecorder
+from mps.scene import SceneError, scene_json
+from mps.step import Stepper
+from mps.store import KIND_ATTRS, write_store
+
+DIAGNOSTICS = {  # name: (units, long_name)
+    "time": ("s", "simulated time at the end of the step"),
+    "dt": ("s", "time step (eq. 4)"),
+    "v_max": ("m s-1", "largest fluid particle speed after the step"),
+    "iterations": ("1", "PPE solver iterations"),
+    "residual": ("1", "PPE relative residual |b - A p| / |b|"),
+    "rows": ("1", "PPE unknowns (non-surface fluid and wall particles)"),
+    "n_surface": ("1", "particles flagged as free surface (eq. 15)"),
+    "outside_tank": ("1", "fluid particles outside the tank"),
+    "wall_leaks": ("1", "fluid particles inside a wall deeper than its first layer"),
+    "pnd_ratio_max": ("1", "max n*/n0 over fluid particles"),
+}
+
+
+@dataclass
+class Simulation:
+    scene: dict
+    params: Params
+    state: State
+    layout: Layout
+    grid: WallGrid
+    bounds: Bounds
+    origin_x: float
+    counts: dict[str, int]
+    diagnostics: dict[str, list] = field(default_factory=lambda: {k: [] for k in DIAGNOSTICS})
+    snapshot_times: list[float] = field(default_factory=list)
+    snapshots: dict[str, list] = field(default_factory=lambda: {k: [] for k in ("x", "z", "u", "w", "p")})
+    wall_time: float = 0.0
+    recorder: GaugeRecorder | None = None
+    stepper: Stepper | None = None
+
+
+def setup(scene: dict, initial: Particles | None = None) -> Simulation:
+    """Build particles (or take ``initial``), parameters, state and bounds of a scene."""
+    try:
+        particles, grid, layout = build_particles(scene, re_max_of_scene(scene))
+    except ValueError as err:
+        raise SceneError(str(err)) from None
+    if initial is not None:
+        particles = initial
+    params = params_from_scene(scene, particles.kind)
+    state = make_state(particles, params)
+    # the tank: the extent of its wall particles, open upwards by headroom_m
+    walls = particles.kind > KIND_SOLID
+    wx, wz = particles.x[walls], particles.z[walls]
+    z_top = max(float(wz.max()), float(particles.z.max()))
+    box = (float(wx.min()), float(wx.max()), float(wz.min()), z_top + scene["checks"]["headroom_m"])
+    max_speed = scene["checks"]["max_speed_m_s"]
+    if max_speed is None:
+        max_speed = default_max_speed(params.gravity, box[3] - box[2])
+    bounds = Bounds(max_speed=max_speed, max_pnd_ratio=scene["checks"]["max_pnd_ratio"], box=box)
+    gauges = scene["gauges"]
+    origin = gauges.get("origin")
+    refs = layout.reference_points
+    if origin is None:
+        origin = next(iter(refs))
+    if origin not in refs:
+        raise SceneError(f"scene key gauges.origin = {origin!r}: must be one of {sorted(refs)} for this layout")
+    counts = {name: int(np.sum(particles.kind == k)) for k, name in enumerate(KIND_NAMES)}
+    return Simulation(scene=scene, params=params, state=state, layout=layout, grid=grid, bounds=bounds,
+                      origin_x=refs[origin], counts=counts)
+
+
+def _events(scene: dict) -> tuple[np.ndarray, np.ndarray]:
+    t_end = scene["t_end"]
+    interval = scene["gauges"]["interval_s"]
+    gauge_times = np.arange(0, math.floor(t_end / interval + 1e-9) + 1) * interval
+    snaps = np.unique(np.asarray(scene["output"]["snapshot_times_s"], dtype=float))
+    return gauge_times, snaps
+
+
+def run(sim: Simulation, log=sys.stderr) -> None:
+    """Advance ``sim`` to t_end, recording probes; raises :class:`BlowUp` on a tripped watch."""
+    scene, prm, s = sim.scene, sim.params, sim.state
+    t_end = scene["t_end"]
+    gauge_times, snap_times = _events(scene)
+    recorder = GaugeRecorder(scene["gauges"], prm.d0, sim.origin_x, prm.has_solid)
+    sim.recorder = recorder
+    stepper = Stepper(s, prm, sim.bounds.box)
+    sim.stepper = stepper
+    # round so that a gauge time and a snapshot time that differ by rounding are one event
+    events = np.unique(np.round(np.concatenate([gauge_times, snap_times, [t_end]]), 9))
+    events = events[events <= t_end + 1e-12]
+    gauge_set = set(np.round(gauge_times, 9))
+    snap_set = set(np.round(snap_times, 9))
+    eps = 1e-9
+    xmin, xmax, zmin, zmax = sim.bounds.box
+    layer = sim.grid.layer
+
+    def record(t):
+        key = round(t, 9)
+        if key in gauge_set:
+            recorder.sample(t, s.x, s.z, s.kind)
+        if key in snap_set:
+            sim.snapshot_times.append(t)
+            for name in sim.snapshots:
+                sim.snapshots[name].append(getattr(s, name).astype(np.float32))
+
+    start = wallclock.perf_counter()
+    last_log = start
+    k_event = 0
+    if events[0] <= eps:
+        record(0.0)
+        k_event = 1
+    finite, v_max, *_ = fluid_watch(s.x, s.z, s.u, s.w, s.kind, s.n_star, prm.n0, xmin, xmax, zmin, zmax,
+                                    sim.grid.x0, sim.grid.z0, prm.d0, layer)
+    while k_event < len(events):
+        t_event = events[k_event]
+        dt = courant_dt(v_max, prm)
+        remaining = t_event - s.time
+        if dt >= remaining - eps:
+            dt = remaining
+        elif 1.5 * dt > remaining:  # no sliver of a step before an output time
+            dt = 0.5 * remaining
+        info = stepper.step(s, dt)
+        finite, v_max, outside, leaks, ratio = fluid_watch(
+            s.x, s.z, s.u, s.w, s.kind, s.n_star, prm.n0, xmin, xmax, zmin, zmax,
+            sim.grid.x0, sim.grid.z0, prm.d0, layer)
+        d = sim.diagnostics
+        d["time"].append(s.time)
+        d["dt"].append(dt)
+        d["v_max"].append(v_max)
+        d["iterations"].append(info.iterations)
+        d["residual"].append(info.residual)
+        d["rows"].append(info.rows)
+        d["n_surface"].append(int(np.count_nonzero(s.is_surface)))
+        d["outside_tank"].append(outside)
+        d["wall_leaks"].append(leaks)
+        d["pnd_ratio_max"].append(ratio)
+        _watch(s, sim.bounds, info, finite, v_max, outside, leaks, ratio, prm)
+        if abs(s.time - t_event) <= eps:
+            s.time = float(t_event)
+            record(s.time)
+            k_event += 1
+        now = wallclock.perf_counter()
+        if log is not None and now - last_log >= scene["output"]["progress_interval_s"]:
+            rate = s.step / (now - start)
+            eta = (t_end - s.time) / max(s.time, 1e-12) * (now - start)
+            print(f"[mps] {scene['name']}: t = {s.time:.3f} / {t_end:.3f} s, step {s.step}, "
+                  f"{rate:.1f} steps/s, ETA {eta:.0f} s", file=log, flush=True)
+            last_log = now
+    sim.wall_time = wallclock.perf_counter() - start
+
+
+def _watch(s: State, b: Bounds, info, finite, v_max, outside, leaks, ratio, prm: Params) -> None:
+    if not finite:
+        raise BlowUp(s.step, s.time, "non_finite", "NaN or Inf in fluid positions or velocities")
+    if v_max > b.max_speed:
+        raise BlowUp(s.step, s.time, "speed", f"v_max = {v_max:.3g} m/s > {b.max_speed:.3g} m/s")
+    if outside:
+        raise BlowUp(s.step, s.time, "outside_tank", f"{outside} fluid particles left the tank")
+    if leaks:
+        raise BlowUp(s.step, s.time, "wall_leak", f"{leaks} fluid particles inside a wall")
+    if ratio > b.max_pnd_ratio:
+        raise BlowUp(s.step, s.time, "pnd", f"max n*/n0 = {ratio:.3f} > {b.max_pnd_ratio}")
+    if not info.converged:
+        raise BlowUp(s.step, s.time, "solver",
+                     f"PPE residual {info.residual:.2e} > rtol {prm.rtol:.1e} after {info.iterations} iterations")
+
+
+# --------------------------------------------------------------------------------------------- output
+
+
+def datasets(sim: Simulation) -> dict[str, xr.Dataset]:
+    rec = sim.recorder
+    n = sim.state.n
+    times = np.asarray(rec.times)
+    gauge_vars = {
+        "eta": (("gauge", "time"), np.asarray(rec.eta).reshape(len(times), -1).T,
+                {"units": "m", "long_name": "water level above still water (connected fluid column)"}),
+    }
+    if rec.has_solid:
+        gauge_vars["interface"] = (("gauge", "time"), np.asarray(rec.interface).reshape(len(times), -1).T,
+                                   {"units": "m", "long_name": "elevation of the sediment-water interface"})
+    if rec.front_below is not None:
+        gauge_vars["x_front"] = ("time", np.asarray(rec.front),
+                                 {"units": "m", "long_name": "surge front (leading edge of fluid below "
+                                  f"z = {rec.front_below} m)"})
+    gauges = xr.Dataset(
+        gauge_vars,
+        coords={
+            "time": ("time", times, {"units": "s", "long_name": "time"}),
+            "gauge_x": ("gauge", rec.x_rel, {"units": "m", "long_name": "gauge position from the origin"}),
+            "gauge_x_abs": ("gauge", rec.x_abs, {"units": "m", "long_name": "gauge position in scene x"}),
+        },
+        attrs={"origin": sim.scene["gauges"].get("origin") or next(iter(sim.layout.reference_points)),
+               "rule": "upper edge of the connected fluid column standing on the bed (mps.probes)"},
+    )
+    units = {"x": ("m", "horizontal position"), "z": ("m", "vertical position"),
+             "u": ("m s-1", "horizontal velocity"), "w": ("m s-1", "vertical velocity"),
+             "p": ("Pa", "pressure")}
+    snap_times = np.asarray(sim.snapshot_times, dtype=float)
+    snap_vars = {}
+    for name, (unit, long) in units.items():
+        frames = sim.snapshots[name]
+        arr = np.stack(frames) if frames else np.zeros((0, n), np.float32)
+        snap_vars[name] = (("time", "particle"), arr, {"units": unit, "long_name": long})
+    snap_vars["kind"] = ("particle", sim.state.kind.copy(), dict(KIND_ATTRS))
+    snapshots = xr.Dataset(snap_vars, coords={
+        "time": ("time", snap_times, {"units": "s", "long_name": "time"}),
+        "particle": ("particle", np.arange(n), {"long_name": "particle index"})})
+    chunk_t = max(1, int(4e6 // max(1, 4 * n)))  # a few MB per chunk along time
+    for name in units:
+        snapshots[name].encoding["chunks"] = (chunk_t, n)
+    d = sim.diagnostics
+    diag = xr.Dataset(
+        {k: ("step", np.asarray(v), {"units": DIAGNOSTICS[k][0], "long_name": DIAGNOSTICS[k][1]})
+         for k, v in d.items() if k != "time"},
+        coords={"step": ("step", np.arange(1, len(d["time"]) + 1), {"long_name": "step number"}),
+                "time": ("step", np.asarray(d["time"]), {"units": "s", "long_name": DIAGNOSTICS["time"][1]})},
+    )
+    return {"gauges": gauges, "snapshots": snapshots, "diagnostics": diag}
+
+
+def root_attributes(sim: Simulation) -> dict:
+    prm = sim.params
+    return {
+        "scene": json.loads(scene_json(sim.scene)),
+        "scene_name": sim.scene["name"],
+        "scheme": prm.scheme.name,
+        "wall_time_s": round(sim.wall_time, 3),
+        "n_steps": sim.state.step,
+        "particle_counts": sim.counts,
+        "n0": prm.n0,
+        "lambda0": prm.lambda0,
+        "d0_m": prm.d0,
+        "solver": prm.solver,
+    }
+
+
+def failed_path(out: Path) -> Path:
+    return out.with_name(out.name.removesuffix(".zarr") + ".failed.zarr")
+
+
+def run_to_store(scene: dict, out: str | Path, initial: Particles | None = None, log=sys.stderr) -> Simulation:
+    """Run a scene and write its store; on a blow-up write ``*.failed.zarr`` and re-raise."""
+    out = Path(out)
+    sim = setup(scene, initial)
+    if log is not None:
+        c = sim.counts
+        print(f"[mps] {scene['name']}: {sum(c.values())} particles ({', '.join(f'{v} {k}' for k, v in c.items())}),"
+              f" scheme {sim.params.scheme.name}, solver {sim.params.solver}", file=log, flush=True)
+    try:
+        run(sim, log=log)
+    except BlowUp as err:
+        # the last state, for diagnosis only: never complete
+        for name in sim.snapshots:
+            sim.snapshots[name].append(getattr(sim.state, name).astype(np.float32))
+        sim.snapshot_times.append(sim.state.time)
+        attrs = root_attributes(sim)
+        attrs.update(status="failed", failure={"step": err.step, "time": err.time, "cause": err.cause,
+                                               "detail": err.detail})
+        write_store(failed_path(out), datasets(sim), attrs, complete=False)
+        raise
+    attrs = root_attributes(sim)
+    attrs["status"] = "complete"
+    write_store(out, datasets(sim), attrs, complete=True)
+    return sim

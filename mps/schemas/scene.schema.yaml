@@ -1,0 +1,161 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: MPS scene
+description: >
+  One simulation case as data. Lengths in metres, times in seconds; units are in key names
+  where a key is not a bare symbol of SPEC.md (d0, t_end). Unknown keys are rejected.
+type: object
+additionalProperties: false
+required: [name, d0, t_end, layout, fluid]
+properties:
+  name: {type: string, minLength: 1}
+  description: {type: string}
+  d0:
+    description: particle spacing (diameter) of both phases [m]
+    type: number
+    exclusiveMinimum: 0.0005
+    maximum: 0.1
+  t_end:
+    description: end time of the run [s]
+    type: number
+    exclusiveMinimum: 0
+    maximum: 100
+  scheme:
+    description: named scheme from mps.schemes (paper = Gotoh et al. as SPEC section 1 fixes it)
+    type: string
+    default: paper
+  scheme_options:
+    description: overrides of single choices of the scheme (see mps.schemes.Scheme fields)
+    type: object
+    default: {}
+  layout:
+    oneOf:
+      - type: object
+        additionalProperties: false
+        required: [type, width_m, height_m]
+        properties:
+          type: {const: box}
+          width_m: {type: number, exclusiveMinimum: 0}
+          height_m: {description: wall height above the floor, type: number, exclusiveMinimum: 0}
+      - type: object
+        additionalProperties: false
+        required: [type]
+        properties:
+          type: {const: sloped_beach}
+          depth_m: {description: still-water depth over the flat bottom, type: number, exclusiveMinimum: 0, default: 0.2}
+          slope_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90, default: 10.0}
+          flat_length_m: {description: flat bottom from the toe to the far wall, type: number, exclusiveMinimum: 0, default: 5.0}
+          shore_extent_m: {description: horizontal extent of the slope landward of the shoreline, type: number, exclusiveMinimum: 0, default: 1.5}
+          wall_top_m: {description: z of the top of the landward and far end walls, type: number, exclusiveMinimum: 0, default: 0.6}
+  fluid:
+    description: fluid regions, filled on the lattice in order (an earlier region wins a shared site)
+    type: array
+    minItems: 1
+    items:
+      type: object
+      additionalProperties: false
+      required: [phase]
+      properties:
+        phase: {enum: [liquid, solid]}
+        rectangle:
+          type: object
+          additionalProperties: false
+          required: [x_m, z_m]
+          properties:
+            x_m: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+            z_m: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+        below_level:
+          description: every wet site below z = level_m (still water)
+          type: object
+          additionalProperties: false
+          required: [level_m]
+          properties:
+            level_m: {type: number}
+        above_bed:
+          description: a block standing on the bed, x in x_m, from the bed up to height_m above it
+          type: object
+          additionalProperties: false
+          required: [x_m, height_m]
+          properties:
+            x_m: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+            height_m: {type: number, exclusiveMinimum: 0}
+      oneOf:
+        - required: [rectangle]
+        - required: [below_level]
+        - required: [above_bed]
+  physics:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      gravity_m_s2: {type: number, minimum: 0, maximum: 100, default: 9.81}
+      liquid:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          density_kg_m3: {type: number, exclusiveMinimum: 0, default: 1000.0}
+          kinematic_viscosity_m2_s: {type: number, minimum: 0, maximum: 1.0, default: 1.0e-6}
+      solid:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          density_kg_m3: {type: number, exclusiveMinimum: 0, default: 2650.0}
+  kernel:
+    description: interaction radii in units of d0 (SPEC section 1)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      re_pnd: {description: PND, pressure gradient and PPE, type: number, minimum: 1.1, maximum: 5.0, default: 2.1}
+      re_lap: {description: viscosity Laplacian and concentration eq. 13, type: number, minimum: 1.1, maximum: 5.0, default: 3.1}
+  time:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      alpha_dt: {description: Courant number of eq. 4, type: number, exclusiveMinimum: 0, maximum: 2.0, default: 0.1}
+      dt_max_s: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 1.0e-3}
+  free_surface:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      beta: {description: surface threshold of eq. 15, type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.97}
+  solver:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      method: {description: "PPE solver from mps.pressure.SOLVERS", type: string, default: mic_cg}
+      rtol: {description: "relative residual |b - A p| / |b|", type: number, exclusiveMinimum: 0, maximum: 0.1, default: 1.0e-8}
+      max_iterations: {type: integer, minimum: 1, default: 5000}
+  gauges:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      x_m: {description: gauge positions measured from origin, type: array, items: {type: number}, default: []}
+      origin: {description: "reference point of the layout that x_m is measured from", type: string}
+      band_halfwidth_d0: {description: particles with |x - x_gauge| <= this * d0 are sampled, type: number, exclusiveMinimum: 0, maximum: 5, default: 1.0}
+      gap_d0: {description: a vertical gap wider than this * d0 ends the connected column, type: number, minimum: 1.0, maximum: 10, default: 2.0}
+      interval_s: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.01}
+      front_below_z_m:
+        description: if set, also record the surge front x_front(time) = max x of fluid particles with z below this
+        type: number
+  output:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      snapshot_times_s: {description: times of particle snapshots; those after t_end are ignored, type: array, items: {type: number, minimum: 0}, default: []}
+      progress_interval_s: {description: wall-clock seconds between progress lines on stderr, type: number, minimum: 0, default: 10.0}
+  checks:
+    description: blow-up watches; a tripped watch stops the run and the store is not marked complete
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      max_speed_m_s: {description: "bound on v_max; null = 4 sqrt(2 g (z_top - z_bottom)) of the scene", type: [number, "null"], default: null}
+      max_pnd_ratio: {description: bound on max n*/n0 over fluid particles, type: number, exclusiveMinimum: 1, default: 2.0}
+      headroom_m: {description: fluid may rise this far above the highest wall before it counts as outside the tank, type: number, minimum: 0, default: 1.0}

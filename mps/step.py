@@ -1,0 +1,98 @@
+"""The one place that states the order of operations of a time step.
+
+Two-stage semi-implicit MPS step (Koshizuka & Oka 1996; Gotoh, Sakai & Hayashi, sec. 2.2):
+
+1. explicit stage: viscosity (eqs. 7, 11-14) + gravity -> u*, move particles -> r*;
+2. implicit stage: PND n* at r* (eq. 10), free surface (eq. 15), one PPE for the unified
+   pressure of both phases, pressure gradient (eq. 5), correct velocity and position.
+
+Terms a scene does not have cost nothing: no viscosity loop when nu = 0, no concentration or
+mixture viscosity without solid particles.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mps.model import Params, State
+from mps.neighbors import NeighborList
+from mps.pressure import SOLVERS, PPEAssembler, scatter_pressure
+from mps.terms.collision import apply_collision, collision_impulse
+from mps.terms.density import particle_number_density
+from mps.terms.mixture import mixture_viscosity
+from mps.terms.predictor import explicit_predictor, gravity_predictor
+from mps.terms.pressure_gradient import pressure_correction, pressure_gradient_acceleration
+from mps.terms.surface import surface_by_pnd
+from mps.terms.viscosity import viscous_acceleration
+
+
+@dataclass
+class StepInfo:
+    dt: float
+    iterations: int
+    residual: float
+    rows: int
+    converged: bool
+
+
+class Stepper:
+    """Holds the reusable buffers (neighbour list, PPE arrays) of one run."""
+
+    def __init__(self, state: State, params: Params, box: tuple[float, float, float, float]):
+        self.params = params
+        # skin: a step moves a particle ~alpha_dt d0; rebuild when any has moved skin/2
+        self.neighbors = NeighborList(state.n, params.re_max, skin=0.5 * params.d0, box=box)
+        self.ppe = PPEAssembler(state.n)
+        self.solve = SOLVERS[params.solver]
+        self.use_min = params.scheme.gradient_reference == "neighbour_min"
+        self.clamp = params.scheme.negative_pressure == "clamp"
+        lap = params.scheme.ppe_radius == "lap"
+        self.re_ppe = params.re_lap if lap else params.re_pnd
+        self.lap_coef_ppe = params.lap_coef_visc if lap else params.lap_coef_pnd
+        self.relax = params.scheme.source_relaxation
+        self.collide = params.scheme.collision == "koshizuka"
+
+    def step(self, s: State, dt: float) -> StepInfo:
+        prm = self.params
+        nl = self.neighbors
+
+        # 1. explicit stage: viscosity + gravity, move
+        nl.ensure_valid(s.x, s.z)
+        if prm.has_viscosity:
+            if prm.has_solid:  # eqs. (12)-(14): nu_mix from the local concentration
+                mixture_viscosity(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_lap, prm.nu,
+                                  prm.rho_solid / prm.rho_liquid, s.nu)
+            viscous_acceleration(s.x, s.z, s.u, s.w, s.kind, nl.nbr, nl.count, prm.re_lap,
+                                 prm.lap_coef_visc, s.nu, s.ax, s.az)
+            explicit_predictor(s.x, s.z, s.u, s.w, s.kind, s.ax, s.az, 0.0, -prm.gravity, dt)
+        else:
+            gravity_predictor(s.x, s.z, s.u, s.w, s.kind, 0.0, -prm.gravity, dt)
+
+        if self.collide:  # keep close pairs from clustering before the PND is taken
+            nl.ensure_valid(s.x, s.z)
+            collision_impulse(s.x, s.z, s.u, s.w, s.kind, s.rho, nl.nbr, nl.count, 0.5 * prm.d0, 0.2,
+                              s.ax, s.az)
+            apply_collision(s.x, s.z, s.u, s.w, s.kind, s.ax, s.az, dt)
+
+        # 2. implicit stage: PND, surface, PPE, pressure gradient, correction
+        nl.ensure_valid(s.x, s.z)
+        particle_number_density(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, s.n_star)
+        surface_by_pnd(s.n_star, s.kind, prm.beta * prm.n0, s.is_surface)
+        system = self.ppe.assemble(s.x, s.z, s.kind, s.rho, s.n_star, s.is_surface, nl.nbr, nl.count,
+                                   self.re_ppe, self.lap_coef_ppe, prm.n0, dt, self.relax)
+        x0 = s.p[system.particle_of_row]  # warm start from the previous pressure
+        sol, iterations, residual = self.solve(system, x0, prm.rtol, prm.max_iterations)
+        scatter_pressure(sol, system.particle_of_row, s.p)
+        if self.clamp:
+            np.maximum(s.p, 0.0, out=s.p)
+        pressure_gradient_acceleration(s.x, s.z, s.p, s.kind, s.rho, nl.nbr, nl.count, prm.re_pnd,
+                                       prm.grad_coef, self.use_min, s.ax, s.az)
+        pressure_correction(s.x, s.z, s.u, s.w, s.kind, s.ax, s.az, dt)
+
+        s.time += dt
+        s.step += 1
+        converged = bool(residual <= prm.rtol * (1.0 + 1e-9)) or system.m == 0
+        return StepInfo(dt=dt, iterations=int(iterations), residual=float(residual), rows=system.m,
+                        converged=converged)
