@@ -14,6 +14,11 @@ symmetric matrix (CG applies) whose discrete operator is div((1/rho) grad p): a 
 two-layer column gets the hydrostatic pressure of each layer (multiplying each row by
 rho_i instead would solve lap p = rho S and compress the interface; GUIDE section 3).
 
+A wall has no density of its own: in a wall-fluid pair it takes the fluid particle's, so the
+pair factor is 1/rho_fluid, the same 1/rho_i the gradient (eq. 5) applies to that particle.
+Without this a sediment layer resting on the floor carried 1.09 of its hydrostatic pressure
+at the bottom (walls at rho_l); with it 1.02 (tests/validation/test_two_phase.py).
+
 Rows: every non-dummy particle that is not on the free surface (fluid and pressure walls).
 Surface particles are Dirichlet p = 0 and drop out; dummies carry no pressure and are not in
 the sum. Stored negated, ``A p = b`` with A symmetric positive definite:
@@ -27,9 +32,23 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit, prange
+from numba.typed import List
 
-from mps import KIND_DUMMY
+from mps import KIND_DUMMY, KIND_SOLID
 from mps.weight import weight
+
+
+@njit(cache=True, inline="always")
+def _pair_inverse_density(rho, kind, i, j):
+    """2 / (rho_i + rho_j) between fluid particles; a wall takes its partner's density, so a
+    wall-fluid pair uses 1/rho of the fluid particle (the gradient's 1/rho_i, eq. 5)."""
+    ri = rho[i]
+    rj = rho[j]
+    if kind[i] > KIND_SOLID:
+        ri = rj
+    if kind[j] > KIND_SOLID:
+        rj = ri
+    return 2.0 / (ri + rj)
 
 
 @njit(cache=True)
@@ -78,7 +97,7 @@ def _fill_rows(x, z, kind, rho, n_star, row_of, nbr, count, re, lap_coef, src_co
                 continue
             wij = weight(np.sqrt((x[j] - x[i]) ** 2 + (z[j] - z[i]) ** 2), re)
             if wij > 0.0:
-                a = lap_coef * 2.0 / (rho[i] + rho[j]) * wij
+                a = lap_coef * _pair_inverse_density(rho, kind, i, j) * wij
                 diag += a
                 if row_of[j] >= 0:
                     indices[e] = row_of[j]
@@ -154,12 +173,20 @@ def scatter_pressure(sol, particle_of_row, p):
 
 # ---------------------------------------------------------------------------------------------
 # Solvers. Each takes (system, x0, rtol, max_iterations) and returns (x, iterations, residual)
-# with residual = |b - A x| / |b|. Choice by measurement: benchmarks/bench_solvers.py.
+# with residual = |b - A x| / |b|, the TRUE relative residual (recomputed from x once at the
+# end; CG restarts from x if its recursive residual has drifted). Choice by measurement:
+# benchmarks/bench_solvers.py.
+#
+# Storage used by the numba solvers ("split CSR", built once per solve from the assembled
+# CSR): the diagonal in its own array, the off-diagonals with int32 columns and each row
+# ordered strictly-lower first, ``[ptr[i], mid[i])``, then strictly-upper, ``[mid[i],
+# ptr[i + 1])``, so triangular sweeps run over a contiguous range with no branch per entry.
 # ---------------------------------------------------------------------------------------------
 
 
 @njit(cache=True, parallel=True)
 def _matvec(indptr, indices, data, v, out):
+    """out = A v for a plain CSR matrix."""
     for r in prange(out.shape[0]):
         s = 0.0
         for k in range(indptr[r], indptr[r + 1]):
@@ -167,110 +194,717 @@ def _matvec(indptr, indices, data, v, out):
         out[r] = s
 
 
-@njit(cache=True, parallel=True)
-def _dot(a, b):
-    s = 0.0
-    for i in prange(a.shape[0]):
-        s += a[i] * b[i]
-    return s
-
-
 @njit(cache=True)
-def _mic_diagonal(indptr, indices, data, tau, d):
-    """Diagonal of the modified incomplete Cholesky MIC(0) factor in D-ILU form
-    M = (E + L) E^-1 (E + U): e_i = a_ii - sum_{k<i} (a_ik / e_k)(a_ki + tau (s_k - a_ki)),
-    s_k = sum_{j>k} a_kj (Bridson, Fluid Simulation for Computer Graphics, 2008, sec. 4.3.5;
-    tau = 0 gives plain DIC). Falls back to a_ii where the factor would lose positivity."""
-    m = d.shape[0]
-    upper = np.zeros(m)  # s_k
-    for r in range(m):
-        for k in range(indptr[r], indptr[r + 1]):
-            if indices[k] > r:
-                upper[r] += data[k]
-    for i in range(m):
-        aii = 0.0
-        e = 0.0
-        for k in range(indptr[i], indptr[i + 1]):
-            c = indices[k]
-            if c == i:
-                aii = data[k]
-            elif c < i:
-                a = data[k]
-                e += a / d[c] * (a + tau * (upper[c] - a))
-        e = aii - e
-        d[i] = e if e > 0.25 * aii else aii
-
-
-@njit(cache=True)
-def _mic_apply(indptr, indices, data, d, r, v, z):
-    """z = M^-1 r for M = (E + L) E^-1 (E + U): forward (E + L) v = r, back z = v - E^-1 U z."""
-    m = d.shape[0]
-    for i in range(m):
-        s = r[i]
+def _split_csr(indptr, indices, data, ptr, mid, col, val, diag):
+    """Split CSR (see above) of a CSR matrix: two passes over each row, lower then upper
+    entries; diagonal entries (stored anywhere in the row) are summed into ``diag``."""
+    n = diag.shape[0]
+    e = 0
+    ptr[0] = 0
+    for i in range(n):
+        d = 0.0
         for k in range(indptr[i], indptr[i + 1]):
             c = indices[k]
             if c < i:
-                s -= data[k] * v[c]
-        v[i] = s / d[i]
-    for i in range(m - 1, -1, -1):
-        s = 0.0
+                col[e] = c
+                val[e] = data[k]
+                e += 1
+            elif c == i:
+                d += data[k]
+        mid[i] = e
         for k in range(indptr[i], indptr[i + 1]):
             c = indices[k]
             if c > i:
-                s += data[k] * z[c]
-        z[i] = v[i] - s / d[i]
+                col[e] = c
+                val[e] = data[k]
+                e += 1
+        ptr[i + 1] = e
+        diag[i] = d
+    return e
+
+
+def _split(system: PPESystem):
+    """Split CSR arrays (int32 columns) of the system's matrix."""
+    m = system.m
+    nnz = len(system.data)
+    ptr = np.empty(m + 1, dtype=np.int32)
+    mid = np.empty(m, dtype=np.int32)
+    col = np.empty(max(nnz - m, 1), dtype=np.int32)
+    val = np.empty(max(nnz - m, 1))
+    diag = np.empty(m)
+    _split_csr(system.indptr, system.indices, system.data, ptr, mid, col, val, diag)
+    return ptr, mid, col, val, diag
 
 
 @njit(cache=True)
-def _pcg(indptr, indices, data, b, x, rtol, maxiter, precondition, tau):
-    """(Preconditioned) conjugate gradients in one jitted loop: no Python per iteration."""
-    m = b.shape[0]
-    r = np.empty(m)
-    zv = np.empty(m)
-    q = np.empty(m)
-    ap = np.empty(m)
-    tmp = np.empty(m)
-    d = np.empty(m)
+def _spmv_dot(ptr, col, val, diag, v, out):
+    """out = A v (split CSR) and returns v . out in the same pass."""
+    s2 = 0.0
+    for i in range(diag.shape[0]):
+        s = diag[i] * v[i]
+        for k in range(ptr[i], ptr[i + 1]):
+            s += val[k] * v[col[k]]
+        out[i] = s
+        s2 += s * v[i]
+    return s2
+
+
+@njit(cache=True, parallel=True)
+def _spmv_dot_par(ptr, col, val, diag, v, out):
+    """out = A v (split CSR) and returns v . out; prange over rows (numba reduction)."""
+    s2 = 0.0
+    for i in prange(diag.shape[0]):
+        s = diag[i] * v[i]
+        for k in range(ptr[i], ptr[i + 1]):
+            s += val[k] * v[col[k]]
+        out[i] = s
+        s2 += s * v[i]
+    return s2
+
+
+@njit(cache=True)
+def _residual(ptr, col, val, diag, b, x, r):
+    """r = b - A x (split CSR); returns |r|^2."""
+    rr = 0.0
+    for i in range(diag.shape[0]):
+        s = b[i] - diag[i] * x[i]
+        for k in range(ptr[i], ptr[i + 1]):
+            s -= val[k] * x[col[k]]
+        r[i] = s
+        rr += s * s
+    return rr
+
+
+@njit(cache=True)
+def _mic_factor(ptr, mid, col, val, diag, tau, dinv):
+    """Inverse pivots 1/e_i of the modified incomplete Cholesky MIC(0) factor in D-ILU form
+    M = (E + L) E^-1 (E + U) with E = diag(e):
+
+        e_i = a_ii - sum_{k<i} (a_ik / e_k) (a_ik + tau (s_k - a_ik)),  s_k = sum_{j>k} a_kj
+
+    (Bridson, Fluid Simulation for Computer Graphics, 2008, sec. 4.3.5; tau = 0 is the
+    diagonal incomplete Cholesky DIC(0), i.e. IC(0) with the off-diagonals of A kept, which
+    for a zero-fill factor of a symmetric matrix equals IC(0) proper up to the D-ILU
+    scaling; Meijerink & van der Vorst, Math. Comp. 31, 1977). A pivot that would fall
+    below a_ii / 4 is replaced by a_ii (positivity safeguard)."""
+    n = diag.shape[0]
+    upper = np.zeros(n)  # s_k
+    for k in range(n):
+        s = 0.0
+        for q in range(mid[k], ptr[k + 1]):
+            s += val[q]
+        upper[k] = s
+    e = np.empty(n)
+    for i in range(n):
+        aii = diag[i]
+        acc = 0.0
+        for q in range(ptr[i], mid[i]):
+            c = col[q]
+            a = val[q]
+            acc += a * dinv[c] * (a + tau * (upper[c] - a))
+        ei = aii - acc
+        if ei <= 0.25 * aii:
+            ei = aii
+        e[i] = ei
+        dinv[i] = 1.0 / ei
+
+
+@njit(cache=True)
+def _mic_apply_dot(ptr, mid, col, val, dinv, r, v, z):
+    """z = M^-1 r for M = (E + L) E^-1 (E + U): forward (E + L) v = r over the lower ranges,
+    back z = v - E^-1 U z over the upper ranges. Returns r . z (fused into the back sweep)."""
+    n = dinv.shape[0]
+    for i in range(n):
+        s = r[i]
+        for k in range(ptr[i], mid[i]):
+            s -= val[k] * v[col[k]]
+        v[i] = s * dinv[i]
+    rz = 0.0
+    for i in range(n - 1, -1, -1):
+        s = 0.0
+        for k in range(mid[i], ptr[i + 1]):
+            s += val[k] * z[col[k]]
+        zi = v[i] - s * dinv[i]
+        z[i] = zi
+        rz += zi * r[i]
+    return rz
+
+
+@njit(cache=True)
+def _ic_pcg(ptr, mid, col, val, diag, b, x, rtol, maxiter, precondition, tau):
+    """Conjugate gradients (Hestenes & Stiefel 1952; Saad, Iterative Methods for Sparse
+    Linear Systems, 2003, alg. 9.1), optionally preconditioned by MIC(0)/DIC(0)
+    (``_mic_factor``), in one jitted loop with fused vector updates. Stops on the recursive
+    residual, then checks the true one and restarts from x if they disagree."""
+    n = b.shape[0]
+    r = np.empty(n)
+    z = np.empty(n)
+    q = np.empty(n)
+    ap = np.empty(n)
+    v = np.empty(n)
+    dinv = np.empty(n)
     if precondition:
-        _mic_diagonal(indptr, indices, data, tau, d)
-    _matvec(indptr, indices, data, x, ap)
-    for i in range(m):
-        r[i] = b[i] - ap[i]
-    bnorm = np.sqrt(_dot(b, b))
-    if bnorm == 0.0:
-        for i in range(m):
-            x[i] = 0.0
+        _mic_factor(ptr, mid, col, val, diag, tau, dinv)
+    bb = 0.0
+    for i in range(n):
+        bb += b[i] * b[i]
+    if bb == 0.0:
+        x[:] = 0.0
         return 0, 0.0
-    rnorm = np.sqrt(_dot(r, r))
-    if rnorm <= rtol * bnorm:
-        return 0, rnorm / bnorm
-    if precondition:
-        _mic_apply(indptr, indices, data, d, r, tmp, zv)
-    else:
-        zv[:] = r
-    q[:] = zv
-    rz = _dot(r, zv)
+    tol2 = rtol * rtol * bb
     it = 0
-    while it < maxiter:
-        it += 1
-        _matvec(indptr, indices, data, q, ap)
-        alpha = rz / _dot(q, ap)
-        for i in range(m):
-            x[i] += alpha * q[i]
-            r[i] -= alpha * ap[i]
-        rnorm = np.sqrt(_dot(r, r))
-        if rnorm <= rtol * bnorm:
-            break
+    while True:  # restarts only if the recursive residual drifted from the true one
+        rr = _residual(ptr, col, val, diag, b, x, r)
+        if rr <= tol2 or it >= maxiter:
+            return it, np.sqrt(rr / bb)
         if precondition:
-            _mic_apply(indptr, indices, data, d, r, tmp, zv)
+            rz = _mic_apply_dot(ptr, mid, col, val, dinv, r, v, z)
         else:
-            zv[:] = r
-        rz_new = _dot(r, zv)
-        beta = rz_new / rz
-        rz = rz_new
-        for i in range(m):
-            q[i] = zv[i] + beta * q[i]
-    return it, rnorm / bnorm
+            z[:] = r
+            rz = rr
+        q[:] = z
+        while it < maxiter:
+            it += 1
+            qaq = _spmv_dot(ptr, col, val, diag, q, ap)
+            alpha = rz / qaq
+            rr = 0.0
+            for i in range(n):
+                x[i] += alpha * q[i]
+                ri = r[i] - alpha * ap[i]
+                r[i] = ri
+                rr += ri * ri
+            if rr <= tol2:
+                break
+            if precondition:
+                rz_new = _mic_apply_dot(ptr, mid, col, val, dinv, r, v, z)
+            else:
+                for i in range(n):
+                    z[i] = r[i]
+                rz_new = rr
+            beta = rz_new / rz
+            rz = rz_new
+            for i in range(n):
+                q[i] = z[i] + beta * q[i]
+
+
+def _ic_solve(system: PPESystem, x0, rtol, max_iterations, precondition, tau):
+    x = np.array(x0, dtype=np.float64, copy=True)
+    if system.m == 0:
+        return x, 0, 0.0
+    ptr, mid, col, val, diag = _split(system)
+    it, res = _ic_pcg(ptr, mid, col, val, diag, system.b, x, rtol, max_iterations, precondition, tau)
+    return x, int(it), float(res)
+
+
+def solve_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int):
+    """Plain conjugate gradients (numba, split CSR, fused updates)."""
+    return _ic_solve(system, x0, rtol, max_iterations, False, 0.0)
+
+
+def solve_dic_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int):
+    """CG preconditioned by diagonal incomplete Cholesky DIC(0) (numba)."""
+    return _ic_solve(system, x0, rtol, max_iterations, True, 0.0)
+
+
+def solve_mic_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int):
+    """CG preconditioned by modified incomplete Cholesky MIC(0), tau = 0.97 (numba)."""
+    return _ic_solve(system, x0, rtol, max_iterations, True, 0.97)
+
+
+# --------------------------------------------------------------------------- smoothed aggregation
+
+
+@njit(cache=True)
+def _aggregate(ptr, col, val, diag, theta, agg):
+    """Standard (greedy) aggregation on the strength graph |a_ij| >= theta sqrt(a_ii a_jj)
+    (Vanek, Mandel & Brezina, Computing 56, 1996, sec. 5; the three passes of pyamg's
+    ``standard_aggregation``): 1. a node whose strong neighbours are all free seeds an
+    aggregate of itself and them; 2. a free node joins the pass-1 aggregate of its strongest
+    neighbour; 3. a node still free seeds an aggregate with its free neighbours. Nodes with
+    no strong neighbour get agg = -1 (no coarse basis function). Returns the count."""
+    n = diag.shape[0]
+    for i in range(n):
+        agg[i] = -1
+    nagg = 0
+    for i in range(n):  # pass 1
+        if agg[i] != -1:
+            continue
+        has = False
+        free = True
+        for k in range(ptr[i], ptr[i + 1]):
+            j = col[k]
+            if abs(val[k]) >= theta * np.sqrt(diag[i] * diag[j]):
+                has = True
+                if agg[j] != -1:
+                    free = False
+                    break
+        if not has:
+            agg[i] = -2  # isolated in the strength graph
+        elif free:
+            agg[i] = nagg
+            for k in range(ptr[i], ptr[i + 1]):
+                j = col[k]
+                if abs(val[k]) >= theta * np.sqrt(diag[i] * diag[j]):
+                    agg[j] = nagg
+            nagg += 1
+    n1 = nagg
+    for i in range(n):  # pass 2: marked -3 - a until pass 3
+        if agg[i] != -1:
+            continue
+        best = -1
+        bw = -1.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = col[k]
+            a = agg[j]
+            w = abs(val[k])
+            if 0 <= a < n1 and w >= theta * np.sqrt(diag[i] * diag[j]) and w > bw:
+                bw = w
+                best = a
+        if best >= 0:
+            agg[i] = -3 - best
+    for i in range(n):  # pass 3
+        a = agg[i]
+        if a <= -3:
+            agg[i] = -3 - a
+        elif a == -2:
+            agg[i] = -1
+        elif a == -1:
+            agg[i] = nagg
+            for k in range(ptr[i], ptr[i + 1]):
+                j = col[k]
+                if agg[j] == -1 and abs(val[k]) >= theta * np.sqrt(diag[i] * diag[j]):
+                    agg[j] = nagg
+            nagg += 1
+    return nagg
+
+
+@njit(cache=True)
+def _prolongator(ptr, col, val, diag, agg, nc, omega):
+    """Smoothed-aggregation prolongator P = (I - W A) T (Vanek, Mandel & Brezina 1996):
+    T the piecewise-constant aggregate basis (T_i = e_agg(i), unnormalised), W the local
+    Jacobi weights w_i = omega / sum_j |a_ij| (Gershgorin, pyamg's ``weighting='local'``;
+    omega = 1.8 gives ~0.9 / a_ii inside the fluid, where rho(D^-1 A) ~ 1.5).
+    Returns (pptr, pcol, pval) in CSR, columns unsorted."""
+    n = diag.shape[0]
+    pptr = np.empty(n + 1, dtype=np.int32)
+    cap = ptr[n] + n
+    pcol = np.empty(cap, dtype=np.int32)
+    pval = np.empty(cap)
+    mark = np.full(nc, -1, dtype=np.int32)
+    loc = np.empty(nc, dtype=np.int32)
+    e = 0
+    pptr[0] = 0
+    for i in range(n):
+        s = diag[i]
+        for k in range(ptr[i], ptr[i + 1]):
+            s += abs(val[k])
+        w = omega / s if s > 0.0 else 0.0
+        a = agg[i]
+        if a >= 0:
+            mark[a] = i
+            loc[a] = e
+            pcol[e] = a
+            pval[e] = 1.0 - w * diag[i]
+            e += 1
+        for k in range(ptr[i], ptr[i + 1]):
+            a = agg[col[k]]
+            if a < 0:
+                continue
+            v = -w * val[k]
+            if mark[a] == i:
+                pval[loc[a]] += v
+            else:
+                mark[a] = i
+                loc[a] = e
+                pcol[e] = a
+                pval[e] = v
+                e += 1
+        pptr[i + 1] = e
+    return pptr, pcol[:e], pval[:e]
+
+
+@njit(cache=True)
+def _galerkin(ptr, col, val, diag, pptr, pcol, pval, nc):
+    """Coarse operator A_c = P^T A P in split CSR: first AP row by row (marker accumulator),
+    then A_c row c = sum_{i in P^T row c} P_ic (AP)_i through the transpose of P.
+    Returns (cptr, cmid, ccol, cval, cdiag)."""
+    n = diag.shape[0]
+    mark = np.full(nc, -1, dtype=np.int64)
+    loc = np.empty(nc, dtype=np.int64)
+    # AP, an n x nc CSR
+    cap = 0
+    for i in range(n):
+        cap += pptr[i + 1] - pptr[i]
+        for k in range(ptr[i], ptr[i + 1]):
+            j = col[k]
+            cap += pptr[j + 1] - pptr[j]
+    qptr = np.empty(n + 1, dtype=np.int64)
+    qcol = np.empty(cap, dtype=np.int32)
+    qval = np.empty(cap)
+    e = 0
+    qptr[0] = 0
+    for i in range(n):
+        d = diag[i]
+        for t in range(pptr[i], pptr[i + 1]):
+            c = pcol[t]
+            mark[c] = i
+            loc[c] = e
+            qcol[e] = c
+            qval[e] = d * pval[t]
+            e += 1
+        for k in range(ptr[i], ptr[i + 1]):
+            j = col[k]
+            a = val[k]
+            for t in range(pptr[j], pptr[j + 1]):
+                c = pcol[t]
+                if mark[c] == i:
+                    qval[loc[c]] += a * pval[t]
+                else:
+                    mark[c] = i
+                    loc[c] = e
+                    qcol[e] = c
+                    qval[e] = a * pval[t]
+                    e += 1
+        qptr[i + 1] = e
+    # R = P^T (CSR of nc rows) by counting sort
+    rptr = np.zeros(nc + 1, dtype=np.int64)
+    for t in range(pptr[n]):
+        rptr[pcol[t] + 1] += 1
+    for c in range(nc):
+        rptr[c + 1] += rptr[c]
+    fill = rptr[:nc].copy()
+    rrow = np.empty(pptr[n], dtype=np.int32)
+    rval = np.empty(pptr[n])
+    for i in range(n):
+        for t in range(pptr[i], pptr[i + 1]):
+            c = pcol[t]
+            rrow[fill[c]] = i
+            rval[fill[c]] = pval[t]
+            fill[c] += 1
+    # A_c = R (AP)
+    cap = 0
+    for c in range(nc):
+        for t in range(rptr[c], rptr[c + 1]):
+            i = rrow[t]
+            cap += qptr[i + 1] - qptr[i]
+    tcol = np.empty(nc, dtype=np.int32)  # one coarse row's pattern
+    tval = np.empty(nc)
+    for c in range(nc):
+        mark[c] = -1
+    cptr = np.empty(nc + 1, dtype=np.int32)
+    cmid = np.empty(nc, dtype=np.int32)
+    ccol = np.empty(cap, dtype=np.int32)
+    cval = np.empty(cap)
+    cdiag = np.zeros(nc)
+    e = 0
+    cptr[0] = 0
+    for c in range(nc):
+        m = 0
+        for t in range(rptr[c], rptr[c + 1]):
+            i = rrow[t]
+            w = rval[t]
+            for u in range(qptr[i], qptr[i + 1]):
+                cc = qcol[u]
+                if mark[cc] == c:
+                    tval[loc[cc]] += w * qval[u]
+                else:
+                    mark[cc] = c
+                    loc[cc] = m
+                    tcol[m] = cc
+                    tval[m] = w * qval[u]
+                    m += 1
+        for u in range(m):
+            if tcol[u] < c:
+                ccol[e] = tcol[u]
+                cval[e] = tval[u]
+                e += 1
+            elif tcol[u] == c:
+                cdiag[c] = tval[u]
+        cmid[c] = e
+        for u in range(m):
+            if tcol[u] > c:
+                ccol[e] = tcol[u]
+                cval[e] = tval[u]
+                e += 1
+        cptr[c + 1] = e
+    return cptr, cmid, ccol[:e], cval[:e], cdiag
+
+
+@njit(cache=True)
+def _dense_cholesky(ptr, col, val, diag):
+    """Dense lower Cholesky factor of a small SPD matrix in split CSR (coarsest AMG level);
+    a pivot lost to rounding is replaced by the diagonal entry (the preconditioner stays SPD)."""
+    n = diag.shape[0]
+    a = np.zeros((n, n))
+    for i in range(n):
+        a[i, i] = diag[i]
+        for k in range(ptr[i], ptr[i + 1]):
+            a[i, col[k]] = val[k]
+    for j in range(n):
+        s = a[j, j]
+        for k in range(j):
+            s -= a[j, k] * a[j, k]
+        if s <= 1e-12 * diag[j]:
+            s = diag[j] if diag[j] > 0.0 else 1.0
+        ljj = np.sqrt(s)
+        a[j, j] = ljj
+        for i in range(j + 1, n):
+            s = a[i, j]
+            for k in range(j):
+                s -= a[i, k] * a[j, k]
+            a[i, j] = s / ljj
+    for i in range(n):
+        for j in range(i + 1, n):
+            a[i, j] = 0.0
+    return a
+
+
+@njit(cache=True)
+def _amg_setup(ptr, mid, col, val, diag, theta, omega, max_coarse, max_levels):
+    """Smoothed-aggregation AMG hierarchy (Vanek, Mandel & Brezina 1996) of a split-CSR SPD
+    matrix: aggregate (``_aggregate``), smooth the prolongator (``_prolongator``), Galerkin
+    coarse operator (``_galerkin``), until a level has <= max_coarse rows or stops shrinking;
+    the coarsest level is factored densely. Returns numba typed lists, one entry per level."""
+    Ap = List()
+    Am = List()
+    Ac = List()
+    Av = List()
+    Ad = List()
+    Adinv = List()
+    Pp = List()
+    Pc = List()
+    Pv = List()
+    Ap.append(ptr)
+    Am.append(mid)
+    Ac.append(col)
+    Av.append(val)
+    Ad.append(diag)
+    Adinv.append(1.0 / diag)
+    n = diag.shape[0]
+    while n > max_coarse and len(Ap) < max_levels:
+        p, c, v, d = Ap[-1], Ac[-1], Av[-1], Ad[-1]
+        agg = np.empty(n, dtype=np.int32)
+        nc = _aggregate(p, c, v, d, theta, agg)
+        if nc == 0 or nc > 0.8 * n:
+            break
+        pptr, pcol, pval = _prolongator(p, c, v, d, agg, nc, omega)
+        cptr, cmid, ccol, cval, cdiag = _galerkin(p, c, v, d, pptr, pcol, pval, nc)
+        for i in range(nc):  # an empty coarse function (cannot happen for SPD A): identity row
+            if cdiag[i] <= 0.0:
+                cdiag[i] = 1.0
+        Pp.append(pptr)
+        Pc.append(pcol)
+        Pv.append(pval)
+        Ap.append(cptr)
+        Am.append(cmid)
+        Ac.append(ccol)
+        Av.append(cval)
+        Ad.append(cdiag)
+        Adinv.append(1.0 / cdiag)
+        n = nc
+    chol = _dense_cholesky(Ap[-1], Ac[-1], Av[-1], Ad[-1]) if n <= 4 * max_coarse else np.zeros((0, 0))
+    return Ap, Am, Ac, Av, Ad, Adinv, Pp, Pc, Pv, chol
+
+
+@njit(cache=True)
+def _gs_forward_zero(ptr, mid, col, val, dinv, f, x):
+    """One forward Gauss-Seidel sweep from x = 0: x_i = (f_i - sum_{j<i} a_ij x_j) / a_ii
+    (lower ranges only)."""
+    for i in range(dinv.shape[0]):
+        s = f[i]
+        for k in range(ptr[i], mid[i]):
+            s -= val[k] * x[col[k]]
+        x[i] = s * dinv[i]
+
+
+@njit(cache=True)
+def _restrict_after_forward(ptr, mid, col, val, x, pptr, pcol, pval, fc):
+    """fc = P^T r with r = f - A x right after ``_gs_forward_zero`` (then r = -U x: the
+    upper ranges only); scatter form of the restriction."""
+    fc[:] = 0.0
+    for i in range(x.shape[0]):
+        s = 0.0
+        for k in range(mid[i], ptr[i + 1]):
+            s -= val[k] * x[col[k]]
+        for t in range(pptr[i], pptr[i + 1]):
+            fc[pcol[t]] += pval[t] * s
+
+
+@njit(cache=True)
+def _prolong_add(pptr, pcol, pval, xc, x):
+    """x += P xc."""
+    for i in range(x.shape[0]):
+        s = 0.0
+        for t in range(pptr[i], pptr[i + 1]):
+            s += pval[t] * xc[pcol[t]]
+        x[i] += s
+
+
+@njit(cache=True)
+def _gs_backward(ptr, col, val, dinv, f, x):
+    """One backward Gauss-Seidel sweep: x_i = (f_i - sum_{j!=i} a_ij x_j) / a_ii, i = n-1..0."""
+    for i in range(dinv.shape[0] - 1, -1, -1):
+        s = f[i]
+        for k in range(ptr[i], ptr[i + 1]):
+            s -= val[k] * x[col[k]]
+        x[i] = s * dinv[i]
+
+
+@njit(cache=True)
+def _gs_backward_dot(ptr, col, val, dinv, f, x):
+    """``_gs_backward`` that also returns f . x."""
+    fx = 0.0
+    for i in range(dinv.shape[0] - 1, -1, -1):
+        s = f[i]
+        for k in range(ptr[i], ptr[i + 1]):
+            s -= val[k] * x[col[k]]
+        xi = s * dinv[i]
+        x[i] = xi
+        fx += xi * f[i]
+    return fx
+
+
+@njit(cache=True)
+def _chol_solve(a, f, x):
+    """x = (L L^T)^-1 f for the dense lower factor L in a."""
+    n = f.shape[0]
+    for i in range(n):
+        s = f[i]
+        for k in range(i):
+            s -= a[i, k] * x[k]
+        x[i] = s / a[i, i]
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        for k in range(i + 1, n):
+            s -= a[k, i] * x[k]
+        x[i] = s / a[i, i]
+
+
+@njit(cache=True)
+def _vcycle(Ap, Am, Ac, Av, Adinv, Pp, Pc, Pv, chol, F, X, r, z):
+    """z = B r, one symmetric V(1,1)-cycle: forward Gauss-Seidel from zero before the coarse
+    correction, backward Gauss-Seidel after it (so B is symmetric positive definite and may
+    precondition CG; Briggs, Henson & McCormick, A Multigrid Tutorial, 2000, ch. 3 and 8).
+    Coarsest level: dense Cholesky, or symmetric Gauss-Seidel sweeps when too large.
+    Returns r . z."""
+    nlev = len(Ap)
+    for l in range(nlev - 1):
+        f = r if l == 0 else F[l]
+        x = z if l == 0 else X[l]
+        _gs_forward_zero(Ap[l], Am[l], Ac[l], Av[l], Adinv[l], f, x)
+        _restrict_after_forward(Ap[l], Am[l], Ac[l], Av[l], x, Pp[l], Pc[l], Pv[l], F[l + 1])
+    lc = nlev - 1
+    if lc == 0:
+        fc = r
+        xc = z
+    else:
+        fc = F[lc]
+        xc = X[lc]
+    if chol.shape[0] == fc.shape[0]:
+        _chol_solve(chol, fc, xc)
+    else:
+        _gs_forward_zero(Ap[lc], Am[lc], Ac[lc], Av[lc], Adinv[lc], fc, xc)
+        for _ in range(4):
+            _gs_backward(Ap[lc], Ac[lc], Av[lc], Adinv[lc], fc, xc)
+            _gs_forward_full(Ap[lc], Ac[lc], Av[lc], Adinv[lc], fc, xc)
+        _gs_backward(Ap[lc], Ac[lc], Av[lc], Adinv[lc], fc, xc)
+    if lc == 0:
+        rz = 0.0
+        for i in range(r.shape[0]):
+            rz += r[i] * z[i]
+        return rz
+    for l in range(nlev - 2, 0, -1):
+        _prolong_add(Pp[l], Pc[l], Pv[l], X[l + 1], X[l])
+        _gs_backward(Ap[l], Ac[l], Av[l], Adinv[l], F[l], X[l])
+    _prolong_add(Pp[0], Pc[0], Pv[0], X[1], z)
+    return _gs_backward_dot(Ap[0], Ac[0], Av[0], Adinv[0], r, z)
+
+
+@njit(cache=True)
+def _gs_forward_full(ptr, col, val, dinv, f, x):
+    """One forward Gauss-Seidel sweep: x_i = (f_i - sum_{j!=i} a_ij x_j) / a_ii, i = 0..n-1."""
+    for i in range(dinv.shape[0]):
+        s = f[i]
+        for k in range(ptr[i], ptr[i + 1]):
+            s -= val[k] * x[col[k]]
+        x[i] = s * dinv[i]
+
+
+@njit(cache=True)
+def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pp, Pc, Pv, chol, b, x, rtol, maxiter, parallel):
+    """CG (Saad 2003, alg. 9.1) preconditioned by the AMG V-cycle ``_vcycle``, in one jitted
+    loop with fused updates; stops on the recursive residual, then checks the true one and
+    restarts from x if they disagree. ``parallel`` runs the CG mat-vec with prange."""
+    ptr, col, val, diag = Ap[0], Ac[0], Av[0], Ad[0]
+    n = b.shape[0]
+    F = List()
+    X = List()
+    for l in range(len(Ap)):
+        F.append(np.empty(Ad[l].shape[0]))
+        X.append(np.empty(Ad[l].shape[0]))
+    r = np.empty(n)
+    z = np.empty(n)
+    q = np.empty(n)
+    aq = np.empty(n)
+    bb = 0.0
+    for i in range(n):
+        bb += b[i] * b[i]
+    if bb == 0.0:
+        x[:] = 0.0
+        return 0, 0.0
+    tol2 = rtol * rtol * bb
+    it = 0
+    while True:
+        rr = _residual(ptr, col, val, diag, b, x, r)
+        if rr <= tol2 or it >= maxiter:
+            return it, np.sqrt(rr / bb)
+        rz = _vcycle(Ap, Am, Ac, Av, Adinv, Pp, Pc, Pv, chol, F, X, r, z)
+        q[:] = z
+        while it < maxiter:
+            it += 1
+            if parallel:
+                qaq = _spmv_dot_par(ptr, col, val, diag, q, aq)
+            else:
+                qaq = _spmv_dot(ptr, col, val, diag, q, aq)
+            alpha = rz / qaq
+            rr = 0.0
+            for i in range(n):
+                x[i] += alpha * q[i]
+                ri = r[i] - alpha * aq[i]
+                r[i] = ri
+                rr += ri * ri
+            if rr <= tol2:
+                break
+            rz_new = _vcycle(Ap, Am, Ac, Av, Adinv, Pp, Pc, Pv, chol, F, X, r, z)
+            beta = rz_new / rz
+            rz = rz_new
+            for i in range(n):
+                q[i] = z[i] + beta * q[i]
+
+
+SA_THETA = 0.0  # strength threshold of the aggregation (0: every coupling is strong)
+SA_OMEGA = 1.8  # prolongator smoothing weight, local (Gershgorin) scaling
+SA_MAX_COARSE = 300
+
+
+def solve_sa_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int,
+                theta: float = SA_THETA, omega: float = SA_OMEGA, max_coarse: int = SA_MAX_COARSE,
+                parallel: bool = False):
+    """CG preconditioned by a smoothed-aggregation AMG V(1,1)-cycle with Gauss-Seidel
+    smoothing, all in numba; the hierarchy is rebuilt every call (the matrix changes every
+    step). See ``_amg_setup``, ``_vcycle``, ``_amg_pcg``."""
+    x = np.array(x0, dtype=np.float64, copy=True)
+    if system.m == 0:
+        return x, 0, 0.0
+    ptr, mid, col, val, diag = _split(system)
+    h = _amg_setup(ptr, mid, col, val, diag, theta, omega, max_coarse, 12)
+    it, res = _amg_pcg(*h, system.b, x, rtol, max_iterations, parallel)
+    return x, int(it), float(res)
+
+
+def solve_sa_cg_par(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int):
+    """``sa_cg`` with the CG mat-vec over prange (the V-cycle stays serial)."""
+    return solve_sa_cg(system, x0, rtol, max_iterations, parallel=True)
 
 
 def _true_residual(system: PPESystem, x: np.ndarray) -> float:
@@ -280,27 +914,6 @@ def _true_residual(system: PPESystem, x: np.ndarray) -> float:
     out = np.empty_like(x)
     _matvec(system.indptr, system.indices, system.data, x, out)
     return float(np.linalg.norm(system.b - out) / bnorm)
-
-
-def solve_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int):
-    """Plain conjugate gradients (numba)."""
-    x = x0.copy()
-    it, res = _pcg(system.indptr, system.indices, system.data, system.b, x, rtol, max_iterations, False, 0.0)
-    return x, it, res
-
-
-def solve_dic_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int):
-    """CG preconditioned by diagonal incomplete Cholesky DIC(0) (numba)."""
-    x = x0.copy()
-    it, res = _pcg(system.indptr, system.indices, system.data, system.b, x, rtol, max_iterations, True, 0.0)
-    return x, it, res
-
-
-def solve_mic_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int):
-    """CG preconditioned by modified incomplete Cholesky MIC(0), tau = 0.97 (numba)."""
-    x = x0.copy()
-    it, res = _pcg(system.indptr, system.indices, system.data, system.b, x, rtol, max_iterations, True, 0.97)
-    return x, it, res
 
 
 def solve_scipy_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int):
@@ -331,6 +944,8 @@ SOLVERS = {
     "cg": solve_cg,
     "dic_cg": solve_dic_cg,
     "mic_cg": solve_mic_cg,
+    "sa_cg": solve_sa_cg,
+    "sa_cg_par": solve_sa_cg_par,
     "scipy_cg": solve_scipy_cg,
     "amg_cg": solve_amg_cg,
 }

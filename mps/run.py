@@ -6,7 +6,6 @@ Time steps follow eq. (4) and are shortened to land exactly on gauge and snapsho
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 import time as wallclock
@@ -243,7 +242,7 @@ def datasets(sim: Simulation) -> dict[str, xr.Dataset]:
 def root_attributes(sim: Simulation) -> dict:
     prm = sim.params
     return {
-        "scene": json.loads(scene_json(sim.scene)),
+        "scene": scene_json(sim.scene),
         "scene_name": sim.scene["name"],
         "scheme": prm.scheme.name,
         "wall_time_s": round(sim.wall_time, 3),
@@ -253,6 +252,8 @@ def root_attributes(sim: Simulation) -> dict:
         "lambda0": prm.lambda0,
         "d0_m": prm.d0,
         "solver": prm.solver,
+        "stage_ms_per_step": {k: round(1e3 * v / max(sim.state.step, 1), 4)
+                              for k, v in (sim.stepper.stage_seconds.items() if sim.stepper else [])},
     }
 
 

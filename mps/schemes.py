@@ -28,6 +28,7 @@ ALLOWED = {
     "negative_pressure": ("keep", "clamp"),
     "ppe_radius": ("pnd", "lap"),
     "collision": ("none", "koshizuka"),
+    "gradient_density": ("own", "pairwise"),
 }
 NUMERIC = {"source_relaxation": (0.0, 1.0)}
 
@@ -41,6 +42,7 @@ class Scheme:
     negative_pressure: str = "clamp"
     ppe_radius: str = "pnd"
     collision: str = "koshizuka"
+    gradient_density: str = "own"
     source_relaxation: float = 0.2
 
 

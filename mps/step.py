@@ -13,13 +13,14 @@ mixture viscosity without solid particles.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from time import perf_counter
 
 import numpy as np
 
 from mps.model import Params, State
 from mps.neighbors import NeighborList
 from mps.pressure import SOLVERS, PPEAssembler, scatter_pressure
-from mps.terms.collision import apply_collision, collision_impulse
+from mps.terms.collision import COLLISION_DISTANCE_D0, RESTITUTION, apply_collision, collision_impulse
 from mps.terms.density import particle_number_density
 from mps.terms.mixture import mixture_viscosity
 from mps.terms.predictor import explicit_predictor, gravity_predictor
@@ -53,46 +54,71 @@ class Stepper:
         self.lap_coef_ppe = params.lap_coef_visc if lap else params.lap_coef_pnd
         self.relax = params.scheme.source_relaxation
         self.collide = params.scheme.collision == "koshizuka"
+        self.pairwise = params.scheme.gradient_density == "pairwise"
+        self.stage_seconds: dict[str, float] = {}  # wall time per stage, summed over steps
 
     def step(self, s: State, dt: float) -> StepInfo:
         prm = self.params
         nl = self.neighbors
+        clock = _Clock(self.stage_seconds)
 
         # 1. explicit stage: viscosity + gravity, move
         nl.ensure_valid(s.x, s.z)
+        clock.lap("neighbors")
         if prm.has_viscosity:
             if prm.has_solid:  # eqs. (12)-(14): nu_mix from the local concentration
                 mixture_viscosity(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_lap, prm.nu,
                                   prm.rho_solid / prm.rho_liquid, s.nu)
+                clock.lap("mixture_viscosity")
             viscous_acceleration(s.x, s.z, s.u, s.w, s.kind, nl.nbr, nl.count, prm.re_lap,
                                  prm.lap_coef_visc, s.nu, s.ax, s.az)
             explicit_predictor(s.x, s.z, s.u, s.w, s.kind, s.ax, s.az, 0.0, -prm.gravity, dt)
         else:
             gravity_predictor(s.x, s.z, s.u, s.w, s.kind, 0.0, -prm.gravity, dt)
+        clock.lap("viscosity_predictor")
 
         if self.collide:  # keep close pairs from clustering before the PND is taken
             nl.ensure_valid(s.x, s.z)
-            collision_impulse(s.x, s.z, s.u, s.w, s.kind, s.rho, nl.nbr, nl.count, 0.5 * prm.d0, 0.2,
-                              s.ax, s.az)
+            collision_impulse(s.x, s.z, s.u, s.w, s.kind, s.rho, nl.nbr, nl.count,
+                              COLLISION_DISTANCE_D0 * prm.d0, RESTITUTION, s.ax, s.az)
             apply_collision(s.x, s.z, s.u, s.w, s.kind, s.ax, s.az, dt)
+            clock.lap("collision")
 
         # 2. implicit stage: PND, surface, PPE, pressure gradient, correction
         nl.ensure_valid(s.x, s.z)
+        clock.lap("neighbors")
         particle_number_density(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, s.n_star)
         surface_by_pnd(s.n_star, s.kind, prm.beta * prm.n0, s.is_surface)
+        clock.lap("pnd_surface")
         system = self.ppe.assemble(s.x, s.z, s.kind, s.rho, s.n_star, s.is_surface, nl.nbr, nl.count,
                                    self.re_ppe, self.lap_coef_ppe, prm.n0, dt, self.relax)
         x0 = s.p[system.particle_of_row]  # warm start from the previous pressure
+        clock.lap("ppe_assembly")
         sol, iterations, residual = self.solve(system, x0, prm.rtol, prm.max_iterations)
+        clock.lap("ppe_solve")
         scatter_pressure(sol, system.particle_of_row, s.p)
         if self.clamp:
             np.maximum(s.p, 0.0, out=s.p)
         pressure_gradient_acceleration(s.x, s.z, s.p, s.kind, s.rho, nl.nbr, nl.count, prm.re_pnd,
-                                       prm.grad_coef, self.use_min, s.ax, s.az)
+                                       prm.grad_coef, self.use_min, self.pairwise, s.ax, s.az)
         pressure_correction(s.x, s.z, s.u, s.w, s.kind, s.ax, s.az, dt)
+        clock.lap("gradient_correction")
 
         s.time += dt
         s.step += 1
         converged = bool(residual <= prm.rtol * (1.0 + 1e-9)) or system.m == 0
         return StepInfo(dt=dt, iterations=int(iterations), residual=float(residual), rows=system.m,
                         converged=converged)
+
+
+class _Clock:
+    """Adds the wall time since the previous lap to a named stage."""
+
+    def __init__(self, sink: dict[str, float]):
+        self.sink = sink
+        self.t = perf_counter()
+
+    def lap(self, stage: str) -> None:
+        now = perf_counter()
+        self.sink[stage] = self.sink.get(stage, 0.0) + now - self.t
+        self.t = now

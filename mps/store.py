@@ -46,9 +46,13 @@ def write_store(path: str | Path, groups: dict[str, xr.Dataset], attrs: dict, co
     tmp = path.parent / f".{path.name}.tmp-{os.getpid()}"
     if tmp.exists():
         shutil.rmtree(tmp)
-    root = {k: (json.dumps(v) if isinstance(v, dict | list) else v) for k, v in attrs.items()}
+    root = dict(attrs)
+    if isinstance(root.get("scene"), dict):  # the resolved scene is stored as one JSON string
+        root["scene"] = json.dumps(root["scene"], sort_keys=True)
     root.update(mps_version=__version__, complete=False)
-    xr.Dataset(attrs=root).to_zarr(tmp, mode="w", consolidated=False)
+    xr.Dataset().to_zarr(tmp, mode="w", consolidated=False)
+    grp = zarr.open_group(tmp, mode="r+")
+    grp.attrs.update(json.loads(json.dumps(root)))  # plain JSON types (nested dicts allowed)
     for name, ds in groups.items():
         ds.to_zarr(tmp, group=name, mode="a", consolidated=False)
     grp = zarr.open_group(tmp, mode="r+")

@@ -16,6 +16,9 @@ from numba import njit, prange
 
 from mps import KIND_SOLID
 
+COLLISION_DISTANCE_D0 = 0.5  # alpha_c: pairs closer than this * d0 collide
+RESTITUTION = 0.2  # coefficient of restitution e
+
 
 @njit(cache=True, parallel=True)
 def collision_impulse(x, z, u, w, kind, rho, nbr, count, distance, restitution, du, dw):

@@ -1,11 +1,19 @@
-"""Pressure-gradient acceleration, eq. (5), with the pairwise density of two phases:
+"""Pressure-gradient acceleration, eq. (5):
 
-    a_i = -(D0 / n0) sum_{j != i} (2 / (rho_i + rho_j)) (p_j - p_i') r_ij / |r_ij|^2 w(|r_ij|)
+    a_i = -(D0 / n0) sum_{j != i} (1 / rho_ij) (p_j - p_i') r_ij / |r_ij|^2 w(|r_ij|)
 
 over fluid and pressure-carrying wall neighbours within re_pnd (dummies carry no pressure).
-In one phase 2/(rho_i + rho_j) = 1/rho: eq. (5) as printed. The pairwise factor keeps the
-force between two particles equal and opposite and matches the PPE operator of
-:mod:`mps.pressure` (div((1/rho) grad p)).
+
+``1/rho_ij`` (*config* ``scheme_options.gradient_density``):
+
+* ``own`` (default): ``1/rho_i``, eq. (5) as printed ((1/rho_m) of the particle's phase);
+* ``pairwise``: ``2/(rho_i + rho_j)``, equal and opposite pair forces (momentum-conserving
+  between phases). With the p_min reference it biases the interface: the term
+  ``(p_i - p_i') sum_j (1/rho_ij) r_ij w / |r_ij|^2`` no longer vanishes where the densities
+  above and below differ (measured: top sediment row of a resting two-layer column at 1.22 of
+  its hydrostatic pressure, against 1.0x with ``own``; tests/validation/test_two_phase.py).
+
+In one phase both are 1/rho: eq. (5) as printed.
 
 ``p_i'`` (SPEC section 1, *config* ``scheme_options.gradient_reference``):
 
@@ -22,7 +30,7 @@ from mps.weight import weight
 
 
 @njit(cache=True, parallel=True)
-def pressure_gradient_acceleration(x, z, p, kind, rho, nbr, count, re, grad_coef, use_min, ax, az):
+def pressure_gradient_acceleration(x, z, p, kind, rho, nbr, count, re, grad_coef, use_min, pairwise, ax, az):
     for i in prange(x.shape[0]):
         if kind[i] > KIND_SOLID:
             continue
@@ -46,7 +54,8 @@ def pressure_gradient_acceleration(x, z, p, kind, rho, nbr, count, re, grad_coef
             r2 = dx * dx + dz * dz
             wij = weight(np.sqrt(r2), re)
             if wij > 0.0:
-                f = 2.0 / (rho[i] + rho[j]) * (p[j] - p_ref) * wij / r2
+                inv_rho = 2.0 / (rho[i] + rho[j]) if pairwise else 1.0 / rho[i]
+                f = inv_rho * (p[j] - p_ref) * wij / r2
                 sx += f * dx
                 sz += f * dz
         ax[i] = -grad_coef * sx

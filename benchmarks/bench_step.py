@@ -1,0 +1,108 @@
+"""Cost of one time step by stage: dam break at ~18,000 and ~70,000 particles, 1 and 2 threads,
+plus the two-phase landslide (to show what the solid phase costs, and that a one-phase scene
+pays nothing for it).
+
+Prints ms per step by stage, PPE iterations and microseconds per particle-step. Each case runs
+in its own process with NUMBA_NUM_THREADS set, warms up (compilation, first steps), then times
+``--steps`` steps. Single-thread figures come first; numba threads collapse when another
+process holds a core, so run this on an idle machine.
+
+    python benchmarks/bench_step.py [--steps 100] [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+CASES = [  # (label, scene, overrides)
+    ("dam break 18k", "config/scenes/dam_break.yaml", ["d0=0.0017"]),
+    ("dam break 70k", "config/scenes/dam_break.yaml", ["d0=0.000835"]),
+    ("landslide d0=1cm (two-phase)", "config/scenes/landslide.yaml", []),
+]
+
+
+def measure(scene_path: str, overrides: list[str], steps: int, warmup: int) -> dict:
+    import numpy as np
+
+    from mps.model import courant_dt
+    from mps.run import setup
+    from mps.scene import load_scene
+    from mps.step import Stepper
+
+    sim = setup(load_scene(scene_path, overrides))
+    s, prm = sim.state, sim.params
+    stepper = Stepper(s, prm, sim.bounds.box)
+    fluid = s.kind <= 1
+
+    def advance(n):
+        its = []
+        for _ in range(n):
+            v_max = float(np.sqrt((s.u[fluid] ** 2 + s.w[fluid] ** 2).max()))
+            its.append(stepper.step(s, courant_dt(v_max, prm)).iterations)
+        return its
+
+    advance(warmup)
+    stepper.stage_seconds.clear()
+    t0 = time.perf_counter()
+    its = advance(steps)
+    wall = time.perf_counter() - t0
+    n = s.n
+    return {
+        "particles": n,
+        "counts": sim.counts,
+        "ms_per_step": 1e3 * wall / steps,
+        "us_per_particle_step": 1e6 * wall / steps / n,
+        "iterations": float(np.mean(its)),
+        "stages_ms": {k: 1e3 * v / steps for k, v in stepper.stage_seconds.items()},
+        "solver": prm.solver,
+    }
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--steps", type=int, default=100)
+    ap.add_argument("--warmup", type=int, default=20)
+    ap.add_argument("--threads", default="1,2")
+    ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
+    ap.add_argument("--quick", action="store_true", help="only the 18k dam break, 1 thread, 30 steps")
+    args = ap.parse_args()
+    if args.child:
+        case = CASES[int(args.child[0])]
+        print(json.dumps(measure(case[1], case[2], args.steps, args.warmup)))
+        return 0
+    threads = [1] if args.quick else [int(t) for t in args.threads.split(",")]
+    cases = [0] if args.quick else range(len(CASES))
+    steps = 30 if args.quick else args.steps
+    results = {}
+    for nt in threads:
+        for k in cases:
+            env = dict(os.environ, NUMBA_NUM_THREADS=str(nt))
+            out = subprocess.run([sys.executable, __file__, "--child", str(k), "x", "--steps", str(steps),
+                                  "--warmup", str(args.warmup)], env=env, capture_output=True, text=True)
+            if out.returncode != 0:
+                print(out.stderr, file=sys.stderr)
+                return 1
+            r = json.loads(out.stdout.strip().splitlines()[-1])
+            results[(k, nt)] = r
+            label = CASES[k][0]
+            print(f"\n{label}: {r['particles']} particles {r['counts']}, {nt} thread(s), solver {r['solver']}")
+            print(f"  {r['ms_per_step']:.2f} ms/step, {r['us_per_particle_step']:.3f} us/particle-step, "
+                  f"{r['iterations']:.1f} PPE iterations")
+            for stage, ms in sorted(r["stages_ms"].items(), key=lambda kv: -kv[1]):
+                print(f"    {stage:22s} {ms:8.3f} ms")
+            if "mixture_viscosity" not in r["stages_ms"]:
+                print("    mixture_viscosity      not run (no solid particles)")
+    for nt in threads:
+        if (0, nt) in results and (1, nt) in results:
+            ratio = results[(1, nt)]["us_per_particle_step"] / results[(0, nt)]["us_per_particle_step"]
+            print(f"\ncost per particle-step 70k / 18k, {nt} thread(s): {ratio:.2f}x (target <= 1.3x)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

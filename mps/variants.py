@@ -1,0 +1,194 @@
+"""The two single-phase variants of SPEC section 3 (paper section 4): scenes and initial particles.
+
+Both replace the landslide by a water column released at t = 0:
+
+* the single-phase scene is the multiphase scene with its solid regions removed plus a
+  ``rectangle`` liquid region x in [0, W], z in [0, H] standing on the still water at the
+  shoreline (:func:`single_phase_scene`); the lattice fill of :mod:`mps.geometry` then gives the
+  particles of variant ``flat`` (the column sites are the lattice sites whose centres lie
+  strictly inside the rectangle, so the column holds ~ W H / d0^2 particles);
+* variant ``bed`` adds every sediment particle of the multiphase run at t = 1.70 s, frozen, as
+  wall particles (:func:`freeze_bed`):
+
+  - classification (the rule :mod:`mps.geometry` uses for the tank, restated for an irregular
+    set): the PND of each frozen particle is taken over the solid ground only (frozen
+    particles and the tank's wall and dummy particles, r_e = re_pnd). A frozen particle with
+    ``n < wall_pnd_ratio x n0`` lies at the surface of the ground: it touches (or may touch)
+    fluid and carries pressure (kind ``wall``); the buried rest, ``n >= wall_pnd_ratio x n0``,
+    only completes the PND (kind ``dummy``). The default ratio is the free-surface beta of
+    eq. (15), 0.97: on a square lattice it marks exactly the first layer under a flat
+    surface (n/n0 = 0.68), never the second (0.99);
+  - water removal: a liquid particle closer than ``overlap_d0 x d0`` to a frozen particle is
+    removed before the start. The distance is chosen by :func:`overlap_scan`, the PND n/n0 of
+    the water left next to the frozen bed for each candidate distance: too small leaves water
+    squeezed against the bed (n/n0 > 1, a pressure spike at the start), too large leaves a gap
+    (n/n0 < beta: water wrongly flagged as free surface). ``"auto"`` (:func:`choose_overlap`) takes the
+    candidate whose near-bed water has the smallest RMS of n/n0 - 1 (docs/pipeline.md gives
+    the values measured).
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from mps import KIND_DUMMY, KIND_LIQUID, KIND_SOLID, KIND_WALL
+from mps.geometry import Particles
+from mps.weight import lattice_constants
+
+VARIANTS = ("flat", "bed")
+
+# where each particle of a single-phase initial set comes from (the ``source`` variable)
+SOURCE_NAMES = ("still_water", "column", "tank_wall", "frozen_bed")
+SRC_WATER, SRC_COLUMN, SRC_TANK, SRC_FROZEN = range(4)
+
+
+def single_phase_scene(scene: dict, width_m: float, height_m: float, variant: str,
+                       overrides: dict | None = None, x0_m: float = 0.0) -> dict:
+    """SPEC 3: the multiphase (resolved) scene without solid, plus the water column.
+
+    ``overrides`` are dotted scene keys (``{"t_end": 2.0}``) applied after the change; the result
+    is validated and resolved by :func:`mps.scene.validate_scene`.
+    """
+    from mps.scene import apply_overrides, validate_scene
+
+    if variant not in VARIANTS:
+        raise ValueError(f"variant {variant!r}: must be one of {VARIANTS}")
+    if not (width_m > 0 and height_m > 0):
+        raise ValueError(f"column W = {width_m} m, H = {height_m} m: both must be positive")
+    s = copy.deepcopy(scene)
+    s["fluid"] = [r for r in s["fluid"] if r["phase"] != "solid"]
+    s["fluid"].append({"phase": "liquid", "rectangle": {"x_m": [x0_m, x0_m + width_m], "z_m": [0.0, height_m]}})
+    s["name"] = f"{scene['name']}_single_{variant}"
+    s["description"] = (f"single-phase variant '{variant}' of {scene['name']} (SPEC section 3): water column "
+                        f"W = {width_m:.4f} m x H = {height_m:.4f} m at the shoreline")
+    items = [f"{k}={json.dumps(v)}" for k, v in sorted((overrides or {}).items())]
+    return validate_scene(apply_overrides(s, items))
+
+
+def column_mask(p: Particles, width_m: float, height_m: float, x0_m: float = 0.0) -> np.ndarray:
+    """Liquid particles of the column region (strictly inside, as the lattice fill takes it)."""
+    return ((p.kind == KIND_LIQUID) & (p.x > x0_m) & (p.x < x0_m + width_m)
+            & (p.z > 0.0) & (p.z < height_m))
+
+
+def sources_of(p: Particles, width_m: float, height_m: float, x0_m: float = 0.0) -> np.ndarray:
+    """``source`` flags (SOURCE_NAMES) of a flat-variant particle set."""
+    src = np.full(len(p), SRC_WATER, dtype=np.int8)
+    src[p.kind > KIND_SOLID] = SRC_TANK
+    src[column_mask(p, width_m, height_m, x0_m)] = SRC_COLUMN
+    return src
+
+
+def pnd(points: np.ndarray, others: np.ndarray, re: float, exclude_self: bool) -> np.ndarray:
+    """eq. (10): n_i = sum_j w(r_ij), w = re/r - 1 for r < re, of ``points`` over ``others``."""
+    tree = cKDTree(others)
+    out = np.zeros(len(points))
+    for i, nbrs in enumerate(tree.query_ball_point(points, re)):
+        if not nbrs:
+            continue
+        r = np.hypot(*(others[nbrs] - points[i]).T)
+        r = r[r > (1e-9 * re if exclude_self else -1.0)]
+        r = np.maximum(r, 1e-6 * re)
+        out[i] = np.sum(re / r[r < re] - 1.0)
+    return out
+
+
+def classify_frozen(fx: np.ndarray, fz: np.ndarray, ground_x: np.ndarray, ground_z: np.ndarray,
+                    d0: float, re_pnd_d0: float, wall_pnd_ratio: float) -> np.ndarray:
+    """Kinds (wall or dummy) of frozen particles: wall where the ground's PND is below ratio n0."""
+    n0 = lattice_constants(re_pnd_d0, d0).n0
+    pts = np.column_stack([fx, fz])
+    ground = np.vstack([pts, np.column_stack([ground_x, ground_z])])
+    n = pnd(pts, ground, re_pnd_d0 * d0, exclude_self=True)
+    return np.where(n < wall_pnd_ratio * n0, KIND_WALL, KIND_DUMMY).astype(np.int8)
+
+
+@dataclass(frozen=True)
+class BedVariant:
+    particles: Particles
+    source: np.ndarray  # SOURCE_NAMES flags
+    removed_water: int
+    removed_column: int
+
+
+def freeze_bed(flat: Particles, source: np.ndarray, fx: np.ndarray, fz: np.ndarray, d0: float,
+               overlap_d0: float, re_pnd_d0: float = 2.1, wall_pnd_ratio: float = 0.97) -> BedVariant:
+    """SPEC 3, variant ``bed``: add the frozen sediment as walls; remove water overlapping it."""
+    fx, fz = np.asarray(fx, float), np.asarray(fz, float)
+    tank = flat.kind > KIND_SOLID
+    kinds = classify_frozen(fx, fz, flat.x[tank], flat.z[tank], d0, re_pnd_d0, wall_pnd_ratio)
+    near = distance_to_set(flat.x, flat.z, fx, fz) < overlap_d0 * d0
+    drop = near & (flat.kind == KIND_LIQUID)
+    keep = ~drop
+    zeros = np.zeros(len(fx))
+    frozen = Particles(fx, fz, zeros, zeros.copy(), kinds)
+    kept = flat.select(keep)
+    # order: fluid first, then walls, then dummies (the order mps.geometry uses)
+    allp = Particles.concat([kept, frozen])
+    src = np.concatenate([source[keep], np.full(len(fx), SRC_FROZEN, np.int8)])
+    order = np.argsort(allp.kind, kind="stable")
+    return BedVariant(allp.select(order), src[order], int(np.count_nonzero(drop & (source == SRC_WATER))),
+                      int(np.count_nonzero(drop & (source == SRC_COLUMN))))
+
+
+def distance_to_set(x: np.ndarray, z: np.ndarray, sx: np.ndarray, sz: np.ndarray) -> np.ndarray:
+    """Distance of each (x, z) to the nearest point of the set (sx, sz); inf for an empty set."""
+    if len(sx) == 0:
+        return np.full(len(x), np.inf)
+    d, _ = cKDTree(np.column_stack([sx, sz])).query(np.column_stack([x, z]))
+    return d
+
+
+def water_pnd_near_bed(p: Particles, source: np.ndarray, d0: float, re_pnd_d0: float = 2.1,
+                       near_d0: float = 2.0) -> np.ndarray:
+    """n/n0 (eq. 10 over all particles) of the liquid within ``near_d0`` d0 of the frozen bed.
+
+    Only liquid particles whose whole r_e neighbourhood lies below z = 0 (the still water, not
+    its free surface) count, so a low value means a gap at the bed, not the free surface.
+    """
+    n0 = lattice_constants(re_pnd_d0, d0).n0
+    re = re_pnd_d0 * d0
+    frozen = source == SRC_FROZEN
+    liquid = p.kind == KIND_LIQUID
+    d = distance_to_set(p.x, p.z, p.x[frozen], p.z[frozen])
+    sel = liquid & (d < near_d0 * d0) & (p.z < -re)
+    pts = np.column_stack([p.x, p.z])
+    return pnd(pts[sel], pts, re, exclude_self=True) / n0
+
+
+def overlap_scan(flat: Particles, source: np.ndarray, fx: np.ndarray, fz: np.ndarray, d0: float,
+                 candidates_d0: list[float], re_pnd_d0: float = 2.1, wall_pnd_ratio: float = 0.97,
+                 beta: float = 0.97) -> list[dict]:
+    """For each candidate overlap distance: statistics of n/n0 of the water next to the bed."""
+    rows = []
+    for c in candidates_d0:
+        v = freeze_bed(flat, source, fx, fz, d0, c, re_pnd_d0, wall_pnd_ratio)
+        r = water_pnd_near_bed(v.particles, v.source, d0, re_pnd_d0)
+        rows.append({
+            "overlap_d0": float(c),
+            "removed": v.removed_water + v.removed_column,
+            "n_near_bed": int(len(r)),
+            "mean_ratio": float(r.mean()) if len(r) else np.nan,
+            "rms_deviation": float(np.sqrt(np.mean((r - 1.0) ** 2))) if len(r) else np.nan,
+            "min_ratio": float(r.min()) if len(r) else np.nan,
+            "max_ratio": float(r.max()) if len(r) else np.nan,
+            "below_beta": float(np.mean(r < beta)) if len(r) else np.nan,
+        })
+    return rows
+
+
+def choose_overlap(scan: list[dict]) -> float:
+    """The candidate whose near-bed water has the smallest RMS of n/n0 - 1 (ties: the smaller).
+
+    The RMS penalises both failure modes at once: water squeezed against the bed (n/n0 > 1)
+    and gaps (n/n0 < 1).
+    """
+    ok = [r for r in scan if np.isfinite(r["rms_deviation"])]
+    if not ok:
+        raise ValueError("overlap scan: no water next to the frozen bed for any candidate distance")
+    return min(ok, key=lambda r: (r["rms_deviation"], r["overlap_d0"]))["overlap_d0"]
