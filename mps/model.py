@@ -30,6 +30,7 @@ class Params:
     re_lap: float  # [m]
     n0: float  # PND of an interior lattice site, re_pnd (eq. 10)
     lambda0: float  # eq. (8), re_pnd
+    neighbours0: int  # lattice neighbours within re_pnd
     n0_lap: float  # same sums for re_lap (viscosity, concentration)
     lambda0_lap: float
     alpha_dt: float
@@ -79,6 +80,7 @@ def params_from_scene(scene: dict, kinds: np.ndarray) -> Params:
         re_lap=lap.re,
         n0=pnd.n0,
         lambda0=pnd.lambda0,
+        neighbours0=pnd.neighbours0,
         n0_lap=lap.n0,
         lambda0_lap=lap.lambda0,
         alpha_dt=scene["time"]["alpha_dt"],
@@ -115,6 +117,8 @@ class State:
     nu: np.ndarray  # kinematic viscosity of each particle (eq. 12 where solid is present)
     n_star: np.ndarray  # PND after the explicit stage
     is_surface: np.ndarray  # eq. (15) flag of the last step
+    source: np.ndarray  # PPE right-hand side per particle (mps.terms.source)
+    div_u: np.ndarray  # <div u*> (mixed source only)
     ax: np.ndarray  # work: acceleration x
     az: np.ndarray  # work: acceleration z
     time: float = 0.0
@@ -145,6 +149,8 @@ def make_state(particles, params: Params) -> State:
         nu=nu,
         n_star=np.zeros(n),
         is_surface=np.zeros(n, dtype=np.bool_),
+        source=np.zeros(n),
+        div_u=np.zeros(n),
         ax=np.zeros(n),
         az=np.zeros(n),
     )

@@ -23,7 +23,10 @@ Rows: every non-dummy particle that is not on the free surface (fluid and pressu
 Surface particles are Dirichlet p = 0 and drop out; dummies carry no pressure and are not in
 the sum. Stored negated, ``A p = b`` with A symmetric positive definite:
 
-    A_ii = c sum_j f_ij w_ij,   A_ij = -c f_ij w_ij (j a row),   b_i = (n*_i - n0) / (n0 dt^2).
+    A_ii = c sum_j f_ij w_ij (+ kappa/dt^2),   A_ij = -c f_ij w_ij (j a row),   b_i = source_i,
+
+with the source of :mod:`mps.terms.source` (standard: b_i = (n*_i - n0) / (n0 dt^2)) and an
+optional compressibility kappa on the diagonal (zero in the ``paper`` scheme).
 """
 
 from __future__ import annotations
@@ -32,7 +35,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit, prange
-from numba.typed import List
 
 from mps import KIND_DUMMY, KIND_SOLID
 from mps.weight import weight
@@ -80,7 +82,7 @@ def _row_sizes(x, z, kind, row_of, nbr, count, re, row_size):
 
 
 @njit(cache=True, parallel=True)
-def _fill_rows(x, z, kind, rho, n_star, row_of, nbr, count, re, lap_coef, src_coef, n0,
+def _fill_rows(x, z, kind, rho, source, row_of, nbr, count, re, lap_coef, compressibility,
                indptr, indices, data, b, particle_of_row):
     for i in prange(x.shape[0]):
         r = row_of[i]
@@ -103,8 +105,8 @@ def _fill_rows(x, z, kind, rho, n_star, row_of, nbr, count, re, lap_coef, src_co
                     indices[e] = row_of[j]
                     data[e] = -a
                     e += 1
-        data[s] = diag
-        b[r] = src_coef * (n_star[i] - n0)
+        data[s] = diag + compressibility
+        b[r] = source[i]
 
 
 @njit(cache=True)
@@ -147,16 +149,17 @@ class PPEAssembler:
         self.indices = np.empty(0, dtype=np.int64)
         self.data = np.empty(0)
 
-    def assemble(self, x, z, kind, rho, n_star, is_surface, nbr, count, re, lap_coef, n0, dt,
-                 relaxation=1.0) -> PPESystem:
+    def assemble(self, x, z, kind, rho, source, is_surface, nbr, count, re, lap_coef,
+                 compressibility=0.0) -> PPESystem:
+        """Rows of the non-dummy, non-surface particles; ``source`` is b per particle
+        (:mod:`mps.terms.source`); ``compressibility`` (kappa/dt^2) is added to the diagonal."""
         m = number_rows(kind, is_surface, self.row_of)
         _row_sizes(x, z, kind, self.row_of, nbr, count, re, self.row_size)
         nnz = _prefix(self.row_size, m, self.indptr)
         if nnz > len(self.data):
             self.indices = np.empty(int(nnz * 1.3), dtype=np.int64)
             self.data = np.empty(int(nnz * 1.3))
-        src_coef = relaxation / (n0 * dt * dt)
-        _fill_rows(x, z, kind, rho, n_star, self.row_of, nbr, count, re, lap_coef, src_coef, n0,
+        _fill_rows(x, z, kind, rho, source, self.row_of, nbr, count, re, lap_coef, compressibility,
                    self.indptr, self.indices, self.data, self.b, self.particle_of_row)
         return PPESystem(self.indptr[: m + 1], self.indices[:nnz], self.data[:nnz], self.b[:m],
                          self.particle_of_row[:m])
@@ -182,6 +185,8 @@ def scatter_pressure(sol, particle_of_row, p):
 # ordered strictly-lower first, ``[ptr[i], mid[i])``, then strictly-upper, ``[mid[i],
 # ptr[i + 1])``, so triangular sweeps run over a contiguous range with no branch per entry.
 # ---------------------------------------------------------------------------------------------
+
+from numba.typed import List  # noqa: E402  (the AMG hierarchy: one array per level)
 
 
 @njit(cache=True, parallel=True)
@@ -256,6 +261,59 @@ def _spmv_dot_par(ptr, col, val, diag, v, out):
     for i in prange(diag.shape[0]):
         s = diag[i] * v[i]
         for k in range(ptr[i], ptr[i + 1]):
+            s += val[k] * v[col[k]]
+        out[i] = s
+        s2 += s * v[i]
+    return s2
+
+
+ELL_WIDTH = 12  # interior rows of the MPS PPE (re = 2.1 d0) have 12 off-diagonals
+
+
+@njit(cache=True)
+def _ell_head(ptr, col, val, width, ecol, evals):
+    """Fixed-width head of each split-CSR row: the first ``width`` off-diagonals of row i go to
+    ecol[i, :], evals[i, :] (padding: column i, value 0); the rest stays in the CSR at
+    [ptr[i] + width, ptr[i + 1]). Loops over the head have one trip count, so the row ends
+    cost no mispredicted branches (ELLPACK/hybrid format; Bell & Garland, SC 2009)."""
+    for i in range(ecol.shape[0]):
+        s = ptr[i]
+        m = ptr[i + 1] - s
+        for t in range(width):
+            if t < m:
+                ecol[i, t] = col[s + t]
+                evals[i, t] = val[s + t]
+            else:
+                ecol[i, t] = i
+                evals[i, t] = 0.0
+
+
+@njit(cache=True)
+def _spmv_dot_ell(ecol, evals, ptr, col, val, diag, v, out):
+    """out = A v with the rows' heads in ELL form (``_ell_head``); returns v . out."""
+    w = ecol.shape[1]
+    s2 = 0.0
+    for i in range(diag.shape[0]):
+        s = diag[i] * v[i]
+        for t in range(w):
+            s += evals[i, t] * v[ecol[i, t]]
+        for k in range(ptr[i] + w, ptr[i + 1]):
+            s += val[k] * v[col[k]]
+        out[i] = s
+        s2 += s * v[i]
+    return s2
+
+
+@njit(cache=True, parallel=True)
+def _spmv_dot_ell_par(ecol, evals, ptr, col, val, diag, v, out):
+    """``_spmv_dot_ell`` over prange (numba reduction for the dot product)."""
+    w = ecol.shape[1]
+    s2 = 0.0
+    for i in prange(diag.shape[0]):
+        s = diag[i] * v[i]
+        for t in range(w):
+            s += evals[i, t] * v[ecol[i, t]]
+        for k in range(ptr[i] + w, ptr[i + 1]):
             s += val[k] * v[col[k]]
         out[i] = s
         s2 += s * v[i]
@@ -343,6 +401,9 @@ def _ic_pcg(ptr, mid, col, val, diag, b, x, rtol, maxiter, precondition, tau):
     ap = np.empty(n)
     v = np.empty(n)
     dinv = np.empty(n)
+    ecol = np.empty((n, ELL_WIDTH), dtype=np.int32)
+    evals = np.empty((n, ELL_WIDTH))
+    _ell_head(ptr, col, val, ELL_WIDTH, ecol, evals)
     if precondition:
         _mic_factor(ptr, mid, col, val, diag, tau, dinv)
     bb = 0.0
@@ -365,7 +426,7 @@ def _ic_pcg(ptr, mid, col, val, diag, b, x, rtol, maxiter, precondition, tau):
         q[:] = z
         while it < maxiter:
             it += 1
-            qaq = _spmv_dot(ptr, col, val, diag, q, ap)
+            qaq = _spmv_dot_ell(ecol, evals, ptr, col, val, diag, q, ap)
             alpha = rz / qaq
             rr = 0.0
             for i in range(n):
@@ -484,7 +545,7 @@ def _prolongator(ptr, col, val, diag, agg, nc, omega):
     T the piecewise-constant aggregate basis (T_i = e_agg(i), unnormalised), W the local
     Jacobi weights w_i = omega / sum_j |a_ij| (Gershgorin, pyamg's ``weighting='local'``;
     omega = 1.8 gives ~0.9 / a_ii inside the fluid, where rho(D^-1 A) ~ 1.5).
-    Returns (pptr, pcol, pval) in CSR, columns unsorted."""
+    Returns (pcol, pval) in fixed-width (ELL) form, shape (n, max entries per row)."""
     n = diag.shape[0]
     pptr = np.empty(n + 1, dtype=np.int32)
     cap = ptr[n] + n
@@ -520,24 +581,39 @@ def _prolongator(ptr, col, val, diag, agg, nc, omega):
                 pval[e] = v
                 e += 1
         pptr[i + 1] = e
-    return pptr, pcol[:e], pval[:e]
+    # fixed-width (ELL) copy: rows of 1-6 entries padded with zero weights on the row's first
+    # column, so that the loops over a row of P have one trip count (no mispredicted exits)
+    width = 1
+    for i in range(n):
+        width = max(width, pptr[i + 1] - pptr[i])
+    ecol = np.empty((n, width), dtype=np.int32)
+    eval_ = np.zeros((n, width))
+    for i in range(n):
+        s = pptr[i]
+        c0 = pcol[s] if pptr[i + 1] > s else 0
+        for t in range(width):
+            if s + t < pptr[i + 1]:
+                ecol[i, t] = pcol[s + t]
+                eval_[i, t] = pval[s + t]
+            else:
+                ecol[i, t] = c0
+    return ecol, eval_
 
 
 @njit(cache=True)
-def _galerkin(ptr, col, val, diag, pptr, pcol, pval, nc):
-    """Coarse operator A_c = P^T A P in split CSR: first AP row by row (marker accumulator),
-    then A_c row c = sum_{i in P^T row c} P_ic (AP)_i through the transpose of P.
-    Returns (cptr, cmid, ccol, cval, cdiag)."""
+def _galerkin(ptr, col, val, diag, pcol, pval, nc):
+    """Coarse operator A_c = P^T A P in split CSR, P in ELL form: first AP row by row (marker
+    accumulator), then A_c row c = sum_{i in P^T row c} P_ic (AP)_i through the transpose of
+    P. Returns (cptr, cmid, ccol, cval, cdiag)."""
     n = diag.shape[0]
-    mark = np.full(nc, -1, dtype=np.int64)
-    loc = np.empty(nc, dtype=np.int64)
-    # AP, an n x nc CSR
+    w = pcol.shape[1]
+    mark = np.full(nc, -1, dtype=np.int32)
+    loc = np.empty(nc, dtype=np.int32)
+    # AP, an n x nc CSR; a row holds at most (1 + row length of A) * w entries, and never
+    # more than nc
     cap = 0
     for i in range(n):
-        cap += pptr[i + 1] - pptr[i]
-        for k in range(ptr[i], ptr[i + 1]):
-            j = col[k]
-            cap += pptr[j + 1] - pptr[j]
+        cap += min((1 + ptr[i + 1] - ptr[i]) * w, nc)
     qptr = np.empty(n + 1, dtype=np.int64)
     qcol = np.empty(cap, dtype=np.int32)
     qval = np.empty(cap)
@@ -545,48 +621,54 @@ def _galerkin(ptr, col, val, diag, pptr, pcol, pval, nc):
     qptr[0] = 0
     for i in range(n):
         d = diag[i]
-        for t in range(pptr[i], pptr[i + 1]):
-            c = pcol[t]
-            mark[c] = i
-            loc[c] = e
-            qcol[e] = c
-            qval[e] = d * pval[t]
-            e += 1
+        for t in range(w):
+            c = pcol[i, t]
+            if mark[c] == i:
+                qval[loc[c]] += d * pval[i, t]
+            else:
+                mark[c] = i
+                loc[c] = e
+                qcol[e] = c
+                qval[e] = d * pval[i, t]
+                e += 1
         for k in range(ptr[i], ptr[i + 1]):
             j = col[k]
             a = val[k]
-            for t in range(pptr[j], pptr[j + 1]):
-                c = pcol[t]
+            for t in range(w):
+                c = pcol[j, t]
                 if mark[c] == i:
-                    qval[loc[c]] += a * pval[t]
+                    qval[loc[c]] += a * pval[j, t]
                 else:
                     mark[c] = i
                     loc[c] = e
                     qcol[e] = c
-                    qval[e] = a * pval[t]
+                    qval[e] = a * pval[j, t]
                     e += 1
         qptr[i + 1] = e
     # R = P^T (CSR of nc rows) by counting sort
     rptr = np.zeros(nc + 1, dtype=np.int64)
-    for t in range(pptr[n]):
-        rptr[pcol[t] + 1] += 1
+    for i in range(n):
+        for t in range(w):
+            rptr[pcol[i, t] + 1] += 1
     for c in range(nc):
         rptr[c + 1] += rptr[c]
     fill = rptr[:nc].copy()
-    rrow = np.empty(pptr[n], dtype=np.int32)
-    rval = np.empty(pptr[n])
+    rrow = np.empty(n * w, dtype=np.int32)
+    rval = np.empty(n * w)
     for i in range(n):
-        for t in range(pptr[i], pptr[i + 1]):
-            c = pcol[t]
+        for t in range(w):
+            c = pcol[i, t]
             rrow[fill[c]] = i
-            rval[fill[c]] = pval[t]
+            rval[fill[c]] = pval[i, t]
             fill[c] += 1
     # A_c = R (AP)
     cap = 0
     for c in range(nc):
+        m = 0
         for t in range(rptr[c], rptr[c + 1]):
             i = rrow[t]
-            cap += qptr[i + 1] - qptr[i]
+            m += qptr[i + 1] - qptr[i]
+        cap += min(m, nc)
     tcol = np.empty(nc, dtype=np.int32)  # one coarse row's pattern
     tval = np.empty(nc)
     for c in range(nc):
@@ -602,16 +684,16 @@ def _galerkin(ptr, col, val, diag, pptr, pcol, pval, nc):
         m = 0
         for t in range(rptr[c], rptr[c + 1]):
             i = rrow[t]
-            w = rval[t]
+            wt = rval[t]
             for u in range(qptr[i], qptr[i + 1]):
                 cc = qcol[u]
                 if mark[cc] == c:
-                    tval[loc[cc]] += w * qval[u]
+                    tval[loc[cc]] += wt * qval[u]
                 else:
                     mark[cc] = c
                     loc[cc] = m
                     tcol[m] = cc
-                    tval[m] = w * qval[u]
+                    tval[m] = wt * qval[u]
                     m += 1
         for u in range(m):
             if tcol[u] < c:
@@ -671,7 +753,6 @@ def _amg_setup(ptr, mid, col, val, diag, theta, omega, max_coarse, max_levels):
     Av = List()
     Ad = List()
     Adinv = List()
-    Pp = List()
     Pc = List()
     Pv = List()
     Ap.append(ptr)
@@ -687,12 +768,11 @@ def _amg_setup(ptr, mid, col, val, diag, theta, omega, max_coarse, max_levels):
         nc = _aggregate(p, c, v, d, theta, agg)
         if nc == 0 or nc > 0.8 * n:
             break
-        pptr, pcol, pval = _prolongator(p, c, v, d, agg, nc, omega)
-        cptr, cmid, ccol, cval, cdiag = _galerkin(p, c, v, d, pptr, pcol, pval, nc)
+        pcol, pval = _prolongator(p, c, v, d, agg, nc, omega)
+        cptr, cmid, ccol, cval, cdiag = _galerkin(p, c, v, d, pcol, pval, nc)
         for i in range(nc):  # an empty coarse function (cannot happen for SPD A): identity row
             if cdiag[i] <= 0.0:
                 cdiag[i] = 1.0
-        Pp.append(pptr)
         Pc.append(pcol)
         Pv.append(pval)
         Ap.append(cptr)
@@ -703,7 +783,7 @@ def _amg_setup(ptr, mid, col, val, diag, theta, omega, max_coarse, max_levels):
         Adinv.append(1.0 / cdiag)
         n = nc
     chol = _dense_cholesky(Ap[-1], Ac[-1], Av[-1], Ad[-1]) if n <= 4 * max_coarse else np.zeros((0, 0))
-    return Ap, Am, Ac, Av, Ad, Adinv, Pp, Pc, Pv, chol
+    return Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol
 
 
 @njit(cache=True)
@@ -718,25 +798,27 @@ def _gs_forward_zero(ptr, mid, col, val, dinv, f, x):
 
 
 @njit(cache=True)
-def _restrict_after_forward(ptr, mid, col, val, x, pptr, pcol, pval, fc):
+def _restrict_after_forward(ptr, mid, col, val, x, pcol, pval, fc):
     """fc = P^T r with r = f - A x right after ``_gs_forward_zero`` (then r = -U x: the
-    upper ranges only); scatter form of the restriction."""
+    upper ranges only); scatter form of the restriction, P in ELL form."""
     fc[:] = 0.0
+    w = pcol.shape[1]
     for i in range(x.shape[0]):
         s = 0.0
         for k in range(mid[i], ptr[i + 1]):
             s -= val[k] * x[col[k]]
-        for t in range(pptr[i], pptr[i + 1]):
-            fc[pcol[t]] += pval[t] * s
+        for t in range(w):
+            fc[pcol[i, t]] += pval[i, t] * s
 
 
 @njit(cache=True)
-def _prolong_add(pptr, pcol, pval, xc, x):
-    """x += P xc."""
+def _prolong_add(pcol, pval, xc, x):
+    """x += P xc, P in ELL form."""
+    w = pcol.shape[1]
     for i in range(x.shape[0]):
         s = 0.0
-        for t in range(pptr[i], pptr[i + 1]):
-            s += pval[t] * xc[pcol[t]]
+        for t in range(w):
+            s += pval[i, t] * xc[pcol[i, t]]
         x[i] += s
 
 
@@ -765,6 +847,23 @@ def _gs_backward_dot(ptr, col, val, dinv, f, x):
 
 
 @njit(cache=True)
+def _gs_backward_dot_ell(ecol, evals, ptr, col, val, dinv, f, x):
+    """``_gs_backward_dot`` with the rows' heads in ELL form (``_ell_head``)."""
+    w = ecol.shape[1]
+    fx = 0.0
+    for i in range(dinv.shape[0] - 1, -1, -1):
+        s = f[i]
+        for t in range(w):
+            s -= evals[i, t] * x[ecol[i, t]]
+        for k in range(ptr[i] + w, ptr[i + 1]):
+            s -= val[k] * x[col[k]]
+        xi = s * dinv[i]
+        x[i] = xi
+        fx += xi * f[i]
+    return fx
+
+
+@njit(cache=True)
 def _chol_solve(a, f, x):
     """x = (L L^T)^-1 f for the dense lower factor L in a."""
     n = f.shape[0]
@@ -781,18 +880,18 @@ def _chol_solve(a, f, x):
 
 
 @njit(cache=True)
-def _vcycle(Ap, Am, Ac, Av, Adinv, Pp, Pc, Pv, chol, F, X, r, z):
+def _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ecol, evals, F, X, r, z):
     """z = B r, one symmetric V(1,1)-cycle: forward Gauss-Seidel from zero before the coarse
     correction, backward Gauss-Seidel after it (so B is symmetric positive definite and may
     precondition CG; Briggs, Henson & McCormick, A Multigrid Tutorial, 2000, ch. 3 and 8).
     Coarsest level: dense Cholesky, or symmetric Gauss-Seidel sweeps when too large.
-    Returns r . z."""
+    The finest level's backward sweep uses the ELL heads (ecol, evals). Returns r . z."""
     nlev = len(Ap)
     for l in range(nlev - 1):
         f = r if l == 0 else F[l]
         x = z if l == 0 else X[l]
         _gs_forward_zero(Ap[l], Am[l], Ac[l], Av[l], Adinv[l], f, x)
-        _restrict_after_forward(Ap[l], Am[l], Ac[l], Av[l], x, Pp[l], Pc[l], Pv[l], F[l + 1])
+        _restrict_after_forward(Ap[l], Am[l], Ac[l], Av[l], x, Pc[l], Pv[l], F[l + 1])
     lc = nlev - 1
     if lc == 0:
         fc = r
@@ -814,10 +913,10 @@ def _vcycle(Ap, Am, Ac, Av, Adinv, Pp, Pc, Pv, chol, F, X, r, z):
             rz += r[i] * z[i]
         return rz
     for l in range(nlev - 2, 0, -1):
-        _prolong_add(Pp[l], Pc[l], Pv[l], X[l + 1], X[l])
+        _prolong_add(Pc[l], Pv[l], X[l + 1], X[l])
         _gs_backward(Ap[l], Ac[l], Av[l], Adinv[l], F[l], X[l])
-    _prolong_add(Pp[0], Pc[0], Pv[0], X[1], z)
-    return _gs_backward_dot(Ap[0], Ac[0], Av[0], Adinv[0], r, z)
+    _prolong_add(Pc[0], Pv[0], X[1], z)
+    return _gs_backward_dot_ell(ecol, evals, Ap[0], Ac[0], Av[0], Adinv[0], r, z)
 
 
 @njit(cache=True)
@@ -831,12 +930,15 @@ def _gs_forward_full(ptr, col, val, dinv, f, x):
 
 
 @njit(cache=True)
-def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pp, Pc, Pv, chol, b, x, rtol, maxiter, parallel):
+def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter, parallel):
     """CG (Saad 2003, alg. 9.1) preconditioned by the AMG V-cycle ``_vcycle``, in one jitted
     loop with fused updates; stops on the recursive residual, then checks the true one and
     restarts from x if they disagree. ``parallel`` runs the CG mat-vec with prange."""
     ptr, col, val, diag = Ap[0], Ac[0], Av[0], Ad[0]
     n = b.shape[0]
+    ecol = np.empty((n, ELL_WIDTH), dtype=np.int32)
+    evals = np.empty((n, ELL_WIDTH))
+    _ell_head(ptr, col, val, ELL_WIDTH, ecol, evals)
     F = List()
     X = List()
     for l in range(len(Ap)):
@@ -858,14 +960,14 @@ def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pp, Pc, Pv, chol, b, x, rtol, maxiter, p
         rr = _residual(ptr, col, val, diag, b, x, r)
         if rr <= tol2 or it >= maxiter:
             return it, np.sqrt(rr / bb)
-        rz = _vcycle(Ap, Am, Ac, Av, Adinv, Pp, Pc, Pv, chol, F, X, r, z)
+        rz = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ecol, evals, F, X, r, z)
         q[:] = z
         while it < maxiter:
             it += 1
             if parallel:
-                qaq = _spmv_dot_par(ptr, col, val, diag, q, aq)
+                qaq = _spmv_dot_ell_par(ecol, evals, ptr, col, val, diag, q, aq)
             else:
-                qaq = _spmv_dot(ptr, col, val, diag, q, aq)
+                qaq = _spmv_dot_ell(ecol, evals, ptr, col, val, diag, q, aq)
             alpha = rz / qaq
             rr = 0.0
             for i in range(n):
@@ -875,7 +977,7 @@ def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pp, Pc, Pv, chol, b, x, rtol, maxiter, p
                 rr += ri * ri
             if rr <= tol2:
                 break
-            rz_new = _vcycle(Ap, Am, Ac, Av, Adinv, Pp, Pc, Pv, chol, F, X, r, z)
+            rz_new = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ecol, evals, F, X, r, z)
             beta = rz_new / rz
             rz = rz_new
             for i in range(n):

@@ -20,12 +20,15 @@ import numpy as np
 from mps.model import Params, State
 from mps.neighbors import NeighborList
 from mps.pressure import SOLVERS, PPEAssembler, scatter_pressure
+from mps.schemes import SURFACE_COUNT_RATIO
 from mps.terms.collision import COLLISION_DISTANCE_D0, RESTITUTION, apply_collision, collision_impulse
 from mps.terms.density import particle_number_density
+from mps.terms.divergence import velocity_divergence
 from mps.terms.mixture import mixture_viscosity
 from mps.terms.predictor import explicit_predictor, gravity_predictor
 from mps.terms.pressure_gradient import pressure_correction, pressure_gradient_acceleration
-from mps.terms.surface import surface_by_pnd
+from mps.terms.source import mixed_source, pnd_source
+from mps.terms.surface import surface_by_pnd, surface_by_pnd_and_count
 from mps.terms.viscosity import viscous_acceleration
 
 
@@ -52,7 +55,8 @@ class Stepper:
         lap = params.scheme.ppe_radius == "lap"
         self.re_ppe = params.re_lap if lap else params.re_pnd
         self.lap_coef_ppe = params.lap_coef_visc if lap else params.lap_coef_pnd
-        self.relax = params.scheme.source_relaxation
+        self.mixed_source = params.scheme.source_term == "mixed"
+        self.two_criteria_surface = params.scheme.surface == "pnd_and_count"
         self.collide = params.scheme.collision == "koshizuka"
         self.pairwise = params.scheme.gradient_density == "pairwise"
         self.stage_seconds: dict[str, float] = {}  # wall time per stage, summed over steps
@@ -88,10 +92,19 @@ class Stepper:
         nl.ensure_valid(s.x, s.z)
         clock.lap("neighbors")
         particle_number_density(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, s.n_star)
-        surface_by_pnd(s.n_star, s.kind, prm.beta * prm.n0, s.is_surface)
+        if self.two_criteria_surface:
+            surface_by_pnd_and_count(s.x, s.z, s.n_star, s.kind, nl.nbr, nl.count, prm.re_pnd,
+                                     prm.beta * prm.n0, SURFACE_COUNT_RATIO * prm.neighbours0, s.is_surface)
+        else:
+            surface_by_pnd(s.n_star, s.kind, prm.beta * prm.n0, s.is_surface)
         clock.lap("pnd_surface")
-        system = self.ppe.assemble(s.x, s.z, s.kind, s.rho, s.n_star, s.is_surface, nl.nbr, nl.count,
-                                   self.re_ppe, self.lap_coef_ppe, prm.n0, dt, self.relax)
+        if self.mixed_source:
+            velocity_divergence(s.x, s.z, s.u, s.w, s.kind, nl.nbr, nl.count, prm.re_pnd, prm.grad_coef, s.div_u)
+            mixed_source(s.n_star, s.div_u, prm.n0, dt, prm.scheme.mixed_gamma, s.source)
+        else:
+            pnd_source(s.n_star, prm.n0, dt, prm.scheme.source_relaxation, s.source)
+        system = self.ppe.assemble(s.x, s.z, s.kind, s.rho, s.source, s.is_surface, nl.nbr, nl.count,
+                                   self.re_ppe, self.lap_coef_ppe)
         x0 = s.p[system.particle_of_row]  # warm start from the previous pressure
         clock.lap("ppe_assembly")
         sol, iterations, residual = self.solve(system, x0, prm.rtol, prm.max_iterations)

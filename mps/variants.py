@@ -30,10 +30,10 @@ Both replace the landslide by a water column released at t = 0:
 from __future__ import annotations
 
 import copy
-import json
 from dataclasses import dataclass
 
 import numpy as np
+import yaml
 from scipy.spatial import cKDTree
 
 from mps import KIND_DUMMY, KIND_LIQUID, KIND_SOLID, KIND_WALL
@@ -66,7 +66,9 @@ def single_phase_scene(scene: dict, width_m: float, height_m: float, variant: st
     s["name"] = f"{scene['name']}_single_{variant}"
     s["description"] = (f"single-phase variant '{variant}' of {scene['name']} (SPEC section 3): water column "
                         f"W = {width_m:.4f} m x H = {height_m:.4f} m at the shoreline")
-    items = [f"{k}={json.dumps(v)}" for k, v in sorted((overrides or {}).items())]
+    # values as flow YAML, which apply_overrides parses (JSON's 1e-06 would be a YAML string)
+    items = [f"{k}={yaml.safe_dump(v, default_flow_style=True).removesuffix(chr(10) + '...' + chr(10)).strip()}"
+             for k, v in sorted((overrides or {}).items())]
     return validate_scene(apply_overrides(s, items))
 
 

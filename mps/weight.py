@@ -33,6 +33,7 @@ class LatticeConstants:
     re: float
     n0: float
     lambda0: float
+    neighbours0: int  # count of lattice neighbours within re
 
 
 def lattice_constants(re_d0: float, d0: float) -> LatticeConstants:
@@ -41,6 +42,7 @@ def lattice_constants(re_d0: float, d0: float) -> LatticeConstants:
     k = math.ceil(re_d0) + 1
     n0 = 0.0
     lam_num = 0.0
+    neighbours = 0
     for i in range(-k, k + 1):
         for j in range(-k, k + 1):
             if i == 0 and j == 0:
@@ -49,5 +51,6 @@ def lattice_constants(re_d0: float, d0: float) -> LatticeConstants:
             if r < re:
                 wij = re / r - 1.0
                 n0 += wij
+                neighbours += 1
                 lam_num += wij * r * r
-    return LatticeConstants(re=re, n0=n0, lambda0=lam_num / n0)
+    return LatticeConstants(re=re, n0=n0, lambda0=lam_num / n0, neighbours0=neighbours)

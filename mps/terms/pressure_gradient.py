@@ -74,3 +74,4 @@ def pressure_correction(x, z, u, w, kind, ax, az, dt):
         w[i] += dw
         x[i] += dt * du
         z[i] += dt * dw
+
