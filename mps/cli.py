@@ -7,8 +7,10 @@ Exit codes: 0 success; 2 bad input (scene, overrides, files); 3 blow-up (the las
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
+from pathlib import Path
 
 
 def _set_threads(threads: int | None) -> None:
@@ -22,6 +24,13 @@ def _set_threads(threads: int | None) -> None:
     numba.set_num_threads(threads)
 
 
+def _write_status(path: str, record: dict) -> None:
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(path).with_suffix(".tmp")
+    tmp.write_text(json.dumps(record, indent=1, sort_keys=True))
+    tmp.replace(path)
+
+
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m mps", description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="command", required=True)
@@ -33,6 +42,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--initial", help="start from the particles of this store instead of the scene's fill")
     run.add_argument("--threads", type=int, help="numba threads (default: NUMBA_NUM_THREADS)")
     run.add_argument("--quiet", action="store_true", help="no progress lines")
+    run.add_argument("--status", help="also write the outcome (complete or failed: step, time, cause) as JSON here;"
+                     " with it a blow-up exits 0, since the failure is the recorded result")
     build = sub.add_parser("build", help="write the initial particles of a scene to a store")
     build.add_argument("scene")
     build.add_argument("--out", required=True)
@@ -66,7 +77,18 @@ def main(argv: list[str] | None = None) -> int:
         from mps.store import read_particles
 
         initial = read_particles(args.initial) if args.initial else None
-        sim = run_to_store(scene, args.out, initial=initial, log=None if args.quiet else sys.stderr)
+        try:
+            sim = run_to_store(scene, args.out, initial=initial, log=None if args.quiet else sys.stderr)
+        except BlowUp as err:
+            if not args.status:
+                raise
+            _write_status(args.status, {"status": "failed", "step": err.step, "time": err.time,
+                                        "cause": err.cause, "detail": err.detail, "store": str(failed_path(Path(args.out)))})
+            print(f"mps: {err} (recorded in {args.status})", file=sys.stderr)
+            return 0
+        if args.status:
+            _write_status(args.status, {"status": "complete", "step": sim.state.step, "time": sim.state.time,
+                                        "wall_time_s": sim.wall_time, "store": args.out})
         print(f"[mps] {scene['name']}: done, {sim.state.step} steps in {sim.wall_time:.1f} s "
               f"({1e3 * sim.wall_time / max(sim.state.step, 1):.1f} ms/step) -> {args.out}", file=sys.stderr)
         return 0
@@ -74,8 +96,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f"mps: error: {err}", file=sys.stderr)
         return 2
     except BlowUp as err:
-        from pathlib import Path
-
         print(f"mps: {err}; last state in {failed_path(Path(args.out))}", file=sys.stderr)
         return 3
 

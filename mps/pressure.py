@@ -984,7 +984,9 @@ def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter, paral
                 q[i] = z[i] + beta * q[i]
 
 
-SA_THETA = 0.0  # strength threshold of the aggregation (0: every coupling is strong)
+SA_THETA = 0.05  # strength threshold: keeps the 8 lattice neighbours (|a_ij| / sqrt(a_ii a_jj)
+# ~ 0.17 and ~ 0.07 in the fluid), drops the distance-2 ring (~ 0.008); measured: 9-10 CG
+# iterations at rtol 1e-8 against 14-15 with theta = 0 (every coupling strong) and a cheaper solve
 SA_OMEGA = 1.8  # prolongator smoothing weight, local (Gershgorin) scaling
 SA_MAX_COARSE = 300
 

@@ -39,6 +39,23 @@ DIAGNOSTICS = {  # name: (units, long_name)
 }
 
 
+SNAPSHOT_FIELDS = {  # name: (value from state and params, dtype, units, long_name)
+    "x": (lambda s, prm: s.x, np.float32, "m", "horizontal position"),
+    "z": (lambda s, prm: s.z, np.float32, "m", "vertical position"),
+    "u": (lambda s, prm: s.u, np.float32, "m s-1", "horizontal velocity"),
+    "w": (lambda s, prm: s.w, np.float32, "m s-1", "vertical velocity"),
+    "p": (lambda s, prm: s.p, np.float32, "Pa", "pressure"),
+    "n_ratio": (lambda s, prm: s.n_star / prm.n0, np.float32, "1", "particle number density n*/n0 (eq. 10)"),
+    "surface": (lambda s, prm: s.is_surface, np.int8, "1", "free-surface flag (1 = Dirichlet p = 0)"),
+}
+
+
+def _snapshot(sim: Simulation) -> None:
+    sim.snapshot_times.append(sim.state.time)
+    for name, (get, dtype, _, _) in SNAPSHOT_FIELDS.items():
+        sim.snapshots[name].append(np.asarray(get(sim.state, sim.params)).astype(dtype))
+
+
 @dataclass
 class Simulation:
     scene: dict
@@ -51,7 +68,7 @@ class Simulation:
     counts: dict[str, int]
     diagnostics: dict[str, list] = field(default_factory=lambda: {k: [] for k in DIAGNOSTICS})
     snapshot_times: list[float] = field(default_factory=list)
-    snapshots: dict[str, list] = field(default_factory=lambda: {k: [] for k in ("x", "z", "u", "w", "p")})
+    snapshots: dict[str, list] = field(default_factory=lambda: {k: [] for k in SNAPSHOT_FIELDS})
     wall_time: float = 0.0
     recorder: GaugeRecorder | None = None
     stepper: Stepper | None = None
@@ -105,6 +122,7 @@ def run(sim: Simulation, log=sys.stderr) -> None:
     sim.recorder = recorder
     stepper = Stepper(s, prm, sim.bounds.box)
     sim.stepper = stepper
+    stepper.prime(s)
     # round so that a gauge time and a snapshot time that differ by rounding are one event
     events = np.unique(np.round(np.concatenate([gauge_times, snap_times, [t_end]]), 9))
     events = events[events <= t_end + 1e-12]
@@ -119,9 +137,7 @@ def run(sim: Simulation, log=sys.stderr) -> None:
         if key in gauge_set:
             recorder.sample(t, s.x, s.z, s.kind)
         if key in snap_set:
-            sim.snapshot_times.append(t)
-            for name in sim.snapshots:
-                sim.snapshots[name].append(getattr(s, name).astype(np.float32))
+            _snapshot(sim)
 
     start = wallclock.perf_counter()
     last_log = start
@@ -213,21 +229,18 @@ def datasets(sim: Simulation) -> dict[str, xr.Dataset]:
         attrs={"origin": sim.scene["gauges"].get("origin") or next(iter(sim.layout.reference_points)),
                "rule": "upper edge of the connected fluid column standing on the bed (mps.probes)"},
     )
-    units = {"x": ("m", "horizontal position"), "z": ("m", "vertical position"),
-             "u": ("m s-1", "horizontal velocity"), "w": ("m s-1", "vertical velocity"),
-             "p": ("Pa", "pressure")}
     snap_times = np.asarray(sim.snapshot_times, dtype=float)
     snap_vars = {}
-    for name, (unit, long) in units.items():
+    for name, (_, dtype, unit, long) in SNAPSHOT_FIELDS.items():
         frames = sim.snapshots[name]
-        arr = np.stack(frames) if frames else np.zeros((0, n), np.float32)
+        arr = np.stack(frames) if frames else np.zeros((0, n), dtype)
         snap_vars[name] = (("time", "particle"), arr, {"units": unit, "long_name": long})
     snap_vars["kind"] = ("particle", sim.state.kind.copy(), dict(KIND_ATTRS))
     snapshots = xr.Dataset(snap_vars, coords={
         "time": ("time", snap_times, {"units": "s", "long_name": "time"}),
         "particle": ("particle", np.arange(n), {"long_name": "particle index"})})
     chunk_t = max(1, int(4e6 // max(1, 4 * n)))  # a few MB per chunk along time
-    for name in units:
+    for name in SNAPSHOT_FIELDS:
         snapshots[name].encoding["chunks"] = (chunk_t, n)
     d = sim.diagnostics
     diag = xr.Dataset(
@@ -272,10 +285,7 @@ def run_to_store(scene: dict, out: str | Path, initial: Particles | None = None,
     try:
         run(sim, log=log)
     except BlowUp as err:
-        # the last state, for diagnosis only: never complete
-        for name in sim.snapshots:
-            sim.snapshots[name].append(getattr(sim.state, name).astype(np.float32))
-        sim.snapshot_times.append(sim.state.time)
+        _snapshot(sim)  # the last state, for diagnosis only: never complete
         attrs = root_attributes(sim)
         attrs.update(status="failed", failure={"step": err.step, "time": err.time, "cause": err.cause,
                                                "detail": err.detail})

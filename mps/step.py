@@ -61,6 +61,13 @@ class Stepper:
         self.pairwise = params.scheme.gradient_density == "pairwise"
         self.stage_seconds: dict[str, float] = {}  # wall time per stage, summed over steps
 
+    def prime(self, s: State) -> None:
+        """PND and surface flags of the initial state (for the t = 0 snapshot)."""
+        prm = self.params
+        self.neighbors.ensure_valid(s.x, s.z)
+        particle_number_density(s.x, s.z, s.kind, self.neighbors.nbr, self.neighbors.count, prm.re_pnd, s.n_star)
+        surface_by_pnd(s.n_star, s.kind, prm.beta * prm.n0, s.is_surface)
+
     def step(self, s: State, dt: float) -> StepInfo:
         prm = self.params
         nl = self.neighbors
