@@ -82,8 +82,9 @@ def main(argv: list[str] | None = None) -> int:
         except BlowUp as err:
             if not args.status:
                 raise
-            _write_status(args.status, {"status": "failed", "step": err.step, "time": err.time,
-                                        "cause": err.cause, "detail": err.detail, "store": str(failed_path(Path(args.out)))})
+            record = {"status": "failed", "step": err.step, "time": err.time, "cause": err.cause,
+                      "detail": err.detail, "store": str(failed_path(Path(args.out)))}
+            _write_status(args.status, record)
             print(f"mps: {err} (recorded in {args.status})", file=sys.stderr)
             return 0
         if args.status:
