@@ -1,0 +1,84 @@
+"""Measures for validation and for the speed-accuracy and stability studies.
+
+Pure functions on arrays and stores; no physics of their own.
+
+* :func:`martin_moyce` - the reference surge front (reference/martin_moyce_1952_n2.csv);
+* :func:`surge_front_error` - dZ = Z_sim - Z_exp of a dam-break run at the reference T;
+* :func:`hydrostatic_measures` - mean and noise of the lowest-row pressure of a still tank and
+  the count of interior particles wrongly flagged as free surface;
+* :func:`pareto_front` - the points no other point beats in both cost and error.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from mps import KIND_LIQUID
+
+REFERENCE_DIR = Path(__file__).resolve().parents[1] / "reference"
+
+
+def martin_moyce(path: str | Path | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(T, Z) of Martin & Moyce (1952), H = 2L: T = t sqrt(2 g / L), Z = x_front / L."""
+    path = Path(path) if path else REFERENCE_DIR / "martin_moyce_1952_n2.csv"
+    lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    rows = [ln.split(",") for ln in lines[1:]]  # lines[0] is the header "T,Z"
+    arr = np.array(rows, dtype=float)
+    return arr[:, 0], arr[:, 1]
+
+
+def surge_front_error(time_s: np.ndarray, x_front_m: np.ndarray, column_width_m: float, gravity: float = 9.81,
+                      t_range: tuple[float, float] = (0.5, 2.5)) -> dict:
+    """dZ at the reference points with T in ``t_range`` and its RMS.
+
+    The simulated front Z(T) is interpolated linearly at each reference T; the front position
+    is the leading edge of fluid near the floor (``gauges.front_below_z_m``) measured from the
+    back wall, as in the experiment.
+    """
+    t_ref, z_ref = martin_moyce()
+    keep = (t_ref >= t_range[0]) & (t_ref <= t_range[1])
+    t_sim = np.asarray(time_s) * np.sqrt(2.0 * gravity / column_width_m)
+    z_sim = np.asarray(x_front_m) / column_width_m
+    ok = np.isfinite(z_sim)
+    if t_ref[keep].max() > t_sim[ok].max():
+        raise ValueError(f"run ends at T = {t_sim[ok].max():.2f}; the comparison needs T up to {t_ref[keep].max()}")
+    dz = np.interp(t_ref[keep], t_sim[ok], z_sim[ok]) - z_ref[keep]
+    return {"T": t_ref[keep], "dZ": dz, "rms_dZ": float(np.sqrt(np.mean(dz ** 2)))}
+
+
+def hydrostatic_measures(snapshots, d0: float, rho: float, gravity: float, water_top_m: float,
+                         t_from: float) -> dict:
+    """Lowest liquid row pressure / rho g (depth) over snapshots with t >= t_from.
+
+    Returns the mean ratio, its noise (std/mean over the snapshots), and the mean number of
+    liquid particles flagged as free surface although they lie more than 3 d0 below the still
+    water surface (``false_surface``).
+    """
+    kind = snapshots.kind.values
+    liquid = kind == KIND_LIQUID
+    times = snapshots.time.values
+    ratios, false_surface = [], []
+    for k in np.nonzero(times >= t_from - 1e-9)[0]:
+        z = snapshots.z.values[k]
+        p = snapshots.p.values[k]
+        z_low = z[liquid].min()
+        row = liquid & (z < z_low + 0.5 * d0)
+        ratios.append(p[row].mean() / (rho * gravity * (water_top_m - z[row].mean())))
+        deep = liquid & (z < water_top_m - 3.0 * d0)
+        false_surface.append(int(np.count_nonzero(snapshots.surface.values[k][deep])))
+    ratios = np.asarray(ratios)
+    return {"mean_ratio": float(ratios.mean()), "noise": float(ratios.std() / ratios.mean()),
+            "false_surface": float(np.mean(false_surface)), "samples": len(ratios)}
+
+
+def pareto_front(cost: np.ndarray, error: np.ndarray) -> np.ndarray:
+    """Mask of points not dominated (another point at most as costly and as wrong, better in one)."""
+    cost = np.asarray(cost, dtype=float)
+    error = np.asarray(error, dtype=float)
+    mask = np.ones(len(cost), dtype=bool)
+    for i in range(len(cost)):
+        others = (cost <= cost[i]) & (error <= error[i]) & ((cost < cost[i]) | (error < error[i]))
+        mask[i] = not np.any(others)
+    return mask
