@@ -286,7 +286,7 @@ def paper_findings(table: dict[str, dict], run_up_m: dict[str, float], tol: dict
     out.append(Finding(
         "1 m, multiphase: the first (jet) peak comes near t = 0.85 s",
         f"{t_jet} s", _fmt(m1.first_peak_time_s, " s"),
-        f"|t - {t_jet}| <= {t_tol} s", _verdict(abs(m1.first_peak_time_s - t_jet) <= t_tol)))
+        f"abs(t - {t_jet}) <= {t_tol} s", _verdict(abs(m1.first_peak_time_s - t_jet) <= t_tol)))
     out.append(Finding(
         "3 m, multiphase: the two peaks have nearly merged",
         "merged", f"{m3.n_peaks} peak(s), dip {_fmt(m3.dip_fraction * 100, '%', 2)} of the crest",
@@ -297,15 +297,16 @@ def paper_findings(table: dict[str, dict], run_up_m: dict[str, float], tol: dict
         r = crest_ratio(table, s, multi, 0)
         out.append(Finding(
             f"1 m: the single-phase crest ({s}) is ~20% lower than the multiphase crest",
-            f"ratio {ratio}", f"ratio {_fmt(r)}", f"|ratio - {ratio}| <= {r_tol}", _verdict(abs(r - ratio) <= r_tol)))
+            f"ratio {ratio}", f"ratio {_fmt(r)}", f"abs(ratio - {ratio}) <= {r_tol}",
+            _verdict(abs(r - ratio) <= r_tol)))
     tr_m, tr_s, tr_tol = tol["travel_multi_s"], tol["travel_single_s"], tol["travel_abs_s"]
     tm = table[multi]["travel_s"]
     out.append(Finding("travel of the main crest 1 m -> 3 m, multiphase", f"{tr_m} s", _fmt(tm, " s"),
-                       f"|t - {tr_m}| <= {tr_tol} s", _verdict(abs(tm - tr_m) <= tr_tol)))
+                       f"abs(t - {tr_m}) <= {tr_tol} s", _verdict(abs(tm - tr_m) <= tr_tol)))
     for s in singles:
         ts = table[s]["travel_s"]
         out.append(Finding(f"travel of the main crest 1 m -> 3 m, single-phase ({s})", f"~{tr_s} s",
-                           _fmt(ts, " s"), f"|t - {tr_s}| <= {tr_tol} s", _verdict(abs(ts - tr_s) <= tr_tol)))
+                           _fmt(ts, " s"), f"abs(t - {tr_s}) <= {tr_tol} s", _verdict(abs(ts - tr_s) <= tr_tol)))
     slowest = min(table[s]["travel_s"] for s in singles)
     out.append(Finding("the multiphase crest travels faster than both single-phase crests",
                        f"{tr_m} s < {tr_s} s", f"{_fmt(tm, ' s')} vs {_fmt(slowest, ' s')} (faster single)",

@@ -1,0 +1,194 @@
+"""The Snakemake pipeline end to end on config/quick.yaml, then its caching (docs/pipeline.md).
+
+The repository's Snakefile, workflow/, config/ and mps/ are copied to a temporary directory
+(mtimes kept, numba caches included) and the whole DAG is run there with `snakemake -c2`.
+The caching tests then edit one thing at a time in the copy and check with `snakemake -n`
+which rules would rerun. Runs in a few minutes on 2 cores.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from mps.store import is_complete, open_group, root_attrs
+
+REPO = Path(__file__).resolve().parents[2]
+SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
+QUICK = ["--configfile", "config/quick.yaml"]
+ALL_STAGES = {"run_multiphase", "extract", "setup_single", "run_single", "compare"}
+
+pytestmark = pytest.mark.slow
+
+
+def _snakemake(work: Path, *args: str, timeout: float = 900) -> subprocess.CompletedProcess:
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    return subprocess.run([SNAKEMAKE, *args, *QUICK], cwd=work, env=env, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def dry_run(work: Path) -> set[str]:
+    """Rules `snakemake -n` would run (the local rule `all` left out)."""
+    res = _snakemake(work, "-n")
+    assert res.returncode == 0, res.stdout + res.stderr
+    out = res.stdout + res.stderr
+    if "Nothing to be done" in out:
+        return set()
+    stats = out.split("Job stats:", 1)[1]
+    rules = set(re.findall(r"^(\w+)\s+\d+\s*$", stats, flags=re.MULTILINE)) - {"total", "all"}
+    assert rules, out
+    return rules
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    work = tmp_path_factory.mktemp("pipeline")
+    ignore = shutil.ignore_patterns("results", ".snakemake", "*.pyc")
+    for name in ("Snakefile", "workflow", "config", "mps"):
+        src = REPO / name
+        if src.is_dir():
+            shutil.copytree(src, work / name, ignore=ignore)
+        else:
+            shutil.copy2(src, work / name)
+    start = time.perf_counter()
+    res = _snakemake(work, "-c2")
+    elapsed = time.perf_counter() - start
+    assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]
+    print(f"quick pipeline: {elapsed:.0f} s")
+    return work
+
+
+# --------------------------------------------------------------------------------------------- outputs
+
+
+def test_every_output_exists_and_stores_are_complete(quick):
+    r = quick / "results"
+    for f in ["figures/gauges.png", "figures/snapshots_multiphase.png", "figures/snapshots_flat.png",
+              "figures/snapshots_bed.png", "tables/gauges.csv", "tables/paper_findings.md"]:
+        assert (r / f).stat().st_size > 0, f
+    for store in ["multiphase/run/run.zarr", "extract/extract.zarr", "single/flat/setup/particles.zarr",
+                  "single/bed/setup/particles.zarr", "single/flat/run/run.zarr", "single/bed/run/run.zarr"]:
+        assert is_complete(r / store), store
+    for log in ["run_multiphase", "extract", "setup_single_flat", "setup_single_bed", "run_single_flat",
+                "run_single_bed", "compare"]:
+        assert (r / "logs" / f"{log}.log").stat().st_size > 0
+    assert "[mps] landslide: done" in (r / "logs/run_multiphase.log").read_text()
+
+
+def test_extract_numbers_are_sane(quick):
+    path = quick / "results/extract/extract.zarr"
+    a = root_attrs(path)
+    assert a["V_m2"] > 0 and a["H_m"] > 0
+    assert a["W_m"] == pytest.approx(a["V_m2"] / a["H_m"])
+    col = open_group(path, "column")
+    assert float(col.V) == pytest.approx(a["V_m2"])
+    bed = open_group(path, "frozen_bed")
+    assert bed.sizes["particle"] == a["n_sediment"] and a["n_sediment_below"] > 0
+    assert np.all(np.isfinite(bed.x.values))
+
+
+def test_single_phase_particles(quick):
+    for variant in ("flat", "bed"):
+        p = open_group(quick / f"results/single/{variant}/setup/particles.zarr", "particles")
+        assert not np.any(p.kind.values == 1)  # no solid phase
+        assert np.count_nonzero(p.source.values == 1) > 0  # the column
+    bed = open_group(quick / "results/single/bed/setup/particles.zarr", "particles")
+    frozen = bed.source.values == 3
+    assert np.count_nonzero(frozen) > 0 and set(np.unique(bed.kind.values[frozen])) <= {2, 3}
+    assert (quick / "results/single/bed/setup/overlap_scan.csv").exists()
+
+
+def test_gauge_records_and_crests(quick):
+    for run in ("multiphase/run", "single/flat/run", "single/bed/run"):
+        g = open_group(quick / f"results/{run}/run.zarr", "gauges")
+        assert g.sizes["time"] > 100
+        assert np.all(np.isfinite(g.eta.values[:, 0]))
+    import csv
+
+    rows = list(csv.DictReader((quick / "results/tables/gauges.csv").open()))
+    assert [r["run"] for r in rows] == ["multiphase", "flat", "bed"]
+    for r in rows:
+        assert float(r["crest_1m_m"]) > 0 and float(r["crest_3m_m"]) > 0
+        assert float(r["crest_time_3m_s"]) > float(r["crest_time_1m_s"])
+    md = (quick / "results/tables/paper_findings.md").read_text()
+    assert md.count("\n| ") >= 12 and "findings hold" in md
+
+
+# --------------------------------------------------------------------------------------------- caching
+
+
+def test_completed_run_is_up_to_date(quick):
+    assert dry_run(quick) == set()
+
+
+def _edit_config(work: Path, change) -> str:
+    path = work / "config/quick.yaml"
+    original = path.read_text()
+    cfg = yaml.safe_load(original)
+    change(cfg)
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    return original
+
+
+@pytest.mark.parametrize(("case", "change", "expected"), [
+    ("single", lambda c: c.setdefault("single", {}).update(wall_pnd_ratio=0.95),
+     {"setup_single", "run_single", "compare"}),
+    ("plot", lambda c: c["compare"]["plot"].update(dpi=90), {"compare"}),
+    ("multiphase physics", lambda c: c["multiphase"]["set"].update({"physics.solid.density_kg_m3": 2000.0}),
+     ALL_STAGES),
+    ("threads", lambda c: c["threads"].update(multiphase=2), set()),
+])
+def test_config_edit_reruns_only_its_stages(quick, case, change, expected):
+    path = quick / "config/quick.yaml"
+    original = _edit_config(quick, change)
+    try:
+        assert dry_run(quick) == expected, case
+    finally:
+        path.write_text(original)
+    assert dry_run(quick) == set()
+
+
+def test_comment_only_edit_reruns_nothing(quick):
+    for name in ("config/quick.yaml", "config/config.yaml"):
+        path = quick / name
+        original = path.read_text()
+        path.write_text("# a comment-only edit\n" + original.replace("\n", "  # note\n", 1))
+        try:
+            assert dry_run(quick) == set(), name
+        finally:
+            path.write_text(original)
+
+
+@pytest.mark.parametrize(("module", "expected"), [
+    ("mps/terms/viscosity.py", ALL_STAGES),
+    ("mps/analysis.py", {"extract", "setup_single", "run_single", "compare"}),
+    ("mps/variants.py", {"setup_single", "run_single", "compare"}),
+])
+def test_engine_code_edit_reruns_the_stages_that_use_it(quick, module, expected):
+    path = quick / module
+    original = path.read_text()
+    path.write_text(original + "\n# an edit\n")
+    try:
+        assert dry_run(quick) == expected, module
+    finally:
+        path.write_text(original)
+    # same content again (newer mtime): snakemake compares checksums, nothing reruns
+    assert dry_run(quick) == set()
+
+
+def test_config_schema_rejects_unknown_keys(quick):
+    (quick / "config/bad.yaml").write_text(json.dumps({"single": {"colour": "blue"}}))
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    res = subprocess.run([SNAKEMAKE, "-n", "--configfile", "config/bad.yaml"], cwd=quick, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode != 0 and "colour" in res.stdout + res.stderr

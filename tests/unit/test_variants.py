@@ -1,0 +1,134 @@
+"""mps.variants: the single-phase scenes and particles of SPEC section 3."""
+
+import numpy as np
+import pytest
+
+from mps import KIND_DUMMY, KIND_LIQUID, KIND_SOLID, KIND_WALL
+from mps.geometry import Particles, build_particles
+from mps.model import re_max_of_scene
+from mps.scene import load_scene
+from mps.variants import (
+    SRC_COLUMN,
+    SRC_FROZEN,
+    SRC_TANK,
+    SRC_WATER,
+    choose_overlap,
+    classify_frozen,
+    freeze_bed,
+    overlap_scan,
+    pnd,
+    single_phase_scene,
+    sources_of,
+    water_pnd_near_bed,
+)
+from mps.weight import lattice_constants
+
+D0 = 0.025
+
+
+@pytest.fixture(scope="module")
+def landslide():
+    return load_scene("config/scenes/landslide.yaml", [f"d0={D0}"])
+
+
+@pytest.fixture(scope="module")
+def flat(landslide):
+    scene = single_phase_scene(landslide, 0.3, 0.15, "flat")
+    p, _, _ = build_particles(scene, re_max_of_scene(scene))
+    return scene, p, sources_of(p, 0.3, 0.15)
+
+
+def test_single_scene_drops_solid_and_adds_the_column(landslide, flat):
+    scene, p, src = flat
+    assert all(r["phase"] == "liquid" for r in scene["fluid"])
+    assert {"phase": "liquid", "rectangle": {"x_m": [0.0, 0.3], "z_m": [0.0, 0.15]}} in scene["fluid"]
+    assert not np.any(p.kind == KIND_SOLID)
+    assert scene["d0"] == D0 and scene["layout"] == landslide["layout"]
+
+
+def test_column_is_lattice_inside_rectangle(flat):
+    _, p, src = flat
+    col = src == SRC_COLUMN
+    assert np.count_nonzero(col) == round(0.3 / D0) * round(0.15 / D0)  # 12 x 6 sites
+    assert p.x[col].min() == pytest.approx(0.5 * D0) and p.z[col].min() == pytest.approx(0.5 * D0)
+    assert np.all(p.kind[src == SRC_TANK] >= KIND_WALL)
+    assert np.all(p.z[src == SRC_WATER] < 0)
+
+
+def test_overrides_are_applied_and_validated(landslide):
+    s = single_phase_scene(landslide, 0.3, 0.15, "bed", {"t_end": 2.0, "physics.liquid.kinematic_viscosity_m2_s": 1e-6})
+    assert s["t_end"] == 2.0 and s["physics"]["liquid"]["kinematic_viscosity_m2_s"] == 1e-6
+    with pytest.raises(ValueError):
+        single_phase_scene(landslide, 0.3, 0.15, "other")
+    with pytest.raises(ValueError):
+        single_phase_scene(landslide, 0.0, 0.15, "flat")
+
+
+def test_pnd_of_interior_lattice_site_is_n0():
+    ii, jj = np.meshgrid(np.arange(-5, 6), np.arange(-5, 6))
+    pts = np.column_stack([ii.ravel(), jj.ravel()]) * D0
+    n = pnd(np.zeros((1, 2)), pts, 2.1 * D0, exclude_self=True)
+    assert n[0] == pytest.approx(lattice_constants(2.1, D0).n0)
+
+
+def test_frozen_lattice_block_surface_is_wall_interior_dummy():
+    ii, jj = np.meshgrid(np.arange(0, 10), np.arange(0, 10), indexing="ij")
+    fx, fz = (ii.ravel() + 0.5) * D0, (jj.ravel() + 0.5) * D0
+    kinds = classify_frozen(fx, fz, np.empty(0), np.empty(0), D0, 2.1, 0.97)
+    edge = (ii.ravel() == 0) | (ii.ravel() == 9) | (jj.ravel() == 0) | (jj.ravel() == 9)
+    assert np.all(kinds[edge] == KIND_WALL)
+    # second layer and deeper: dummy (n/n0 = 0.99 there on the lattice), except next to corners
+    deep = (ii.ravel() >= 2) & (ii.ravel() <= 7) & (jj.ravel() >= 2) & (jj.ravel() <= 7)
+    assert np.all(kinds[deep] == KIND_DUMMY)
+
+
+def _frozen_mound():
+    # a rough mound of frozen sediment on the slope just offshore of the shoreline, off-lattice
+    rng = np.random.default_rng(0)
+    ii, jj = np.meshgrid(np.arange(0, 12), np.arange(0, 4), indexing="ij")
+    x = 0.05 + ii.ravel() * D0 + rng.normal(0, 0.1 * D0, ii.size)
+    z = -0.5 * x * np.tan(np.radians(10)) - 0.02 + jj.ravel() * D0 * 0.9 + rng.normal(0, 0.1 * D0, ii.size)
+    return x, z
+
+
+def test_freeze_bed_adds_walls_and_removes_overlapping_water(flat):
+    _, p, src = flat
+    fx, fz = _frozen_mound()
+    v = freeze_bed(p, src, fx, fz, D0, overlap_d0=0.7)
+    frozen = v.source == SRC_FROZEN
+    assert np.count_nonzero(frozen) == len(fx)
+    assert set(np.unique(v.particles.kind[frozen])) <= {KIND_WALL, KIND_DUMMY}
+    liquid = v.particles.kind == KIND_LIQUID
+    assert np.count_nonzero(liquid) == np.count_nonzero(p.kind == KIND_LIQUID) - v.removed_water - v.removed_column
+    assert v.removed_water > 0
+    # no water left closer than the overlap distance to frozen sediment
+    lx, lz = v.particles.x[liquid], v.particles.z[liquid]
+    d = np.hypot(lx[:, None] - fx[None, :], lz[:, None] - fz[None, :]).min(axis=1)
+    assert d.min() >= 0.7 * D0
+    # fluid first, then walls, then dummies
+    assert np.all(np.diff(v.particles.kind) >= 0)
+
+
+def test_overlap_scan_pnd_falls_with_distance_and_choice_is_a_candidate(flat):
+    _, p, src = flat
+    fx, fz = _frozen_mound()
+    cands = [0.5, 0.7, 0.9, 1.1]
+    scan = overlap_scan(p, src, fx, fz, D0, cands)
+    means = [r["mean_ratio"] for r in scan]
+    assert all(a >= b for a, b in zip(means, means[1:], strict=False))  # more removed -> emptier
+    assert choose_overlap(scan) in cands
+    chosen = min(scan, key=lambda r: r["rms_deviation"])["overlap_d0"]
+    assert choose_overlap(scan) == chosen
+
+
+def test_water_pnd_near_bed_is_n0_for_a_lattice_bed():
+    # water lattice over a frozen lattice block: the water touching it sees the interior lattice
+    ii, jj = np.meshgrid(np.arange(0, 20), np.arange(-30, 0), indexing="ij")
+    x, z = (ii.ravel() + 0.5) * D0, (jj.ravel() + 0.5) * D0
+    frozen = z < -0.5
+    kind = np.where(frozen, KIND_WALL, KIND_LIQUID).astype(np.int8)
+    src = np.where(frozen, SRC_FROZEN, SRC_WATER).astype(np.int8)
+    p = Particles(x, z, np.zeros_like(x), np.zeros_like(x), kind)
+    r = water_pnd_near_bed(p, src, D0)
+    inner = len(r) > 0
+    assert inner and np.median(r) == pytest.approx(1.0)

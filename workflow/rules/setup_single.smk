@@ -1,0 +1,20 @@
+# Stage 3: initial particles of the single-phase variants flat and bed (SPEC section 3)
+# -> results/single/{variant}/setup/{particles.zarr, scene.yaml, overlap_scan.csv}.
+
+
+rule setup_single:
+    input:
+        extract=EXTRACT_DIR,
+        code=VARIANTS_CODE,
+    output:
+        directory(SETUP_DIR),
+    log:
+        f"{LOGS}/setup_single_{{variant}}.log",
+    wildcard_constraints:
+        variant="|".join(VARIANTS),
+    conda:
+        "../envs/mps.yaml"
+    params:
+        section=canonical("single"),
+    script:
+        "../scripts/setup_single.py"
