@@ -6,12 +6,14 @@ over fluid and pressure-carrying wall neighbours within re_pnd (dummies carry no
 
 ``1/rho_ij`` (*config* ``scheme_options.gradient_density``):
 
-* ``own`` (default): ``1/rho_i``, eq. (5) as printed ((1/rho_m) of the particle's phase);
-* ``pairwise``: ``2/(rho_i + rho_j)``, equal and opposite pair forces (momentum-conserving
-  between phases). With the p_min reference it biases the interface: the term
-  ``(p_i - p_i') sum_j (1/rho_ij) r_ij w / |r_ij|^2`` no longer vanishes where the densities
-  above and below differ (measured: top sediment row of a resting two-layer column at 1.22 of
-  its hydrostatic pressure, against 1.0x with ``own``; tests/validation/test_two_phase.py).
+* ``own`` (default): ``1/rho_i``, eq. (5) as printed ((1/rho_m) of the particle's phase).
+  The force on particle i (mass rho_i d0^2) is then d0^2 (D0/n0) sum (p_j - p_i') ...,
+  independent of the densities: the pair forces are equal and opposite up to p_i' - p_j';
+* ``pairwise``: ``2/(rho_i + rho_j)``, the factor of the PPE Laplacian. With the p_min
+  reference it biases a resting interface: the term ``(p_i - p_i') sum_j (1/rho_ij) r_ij w /
+  |r_ij|^2`` no longer vanishes where the densities above and below differ (measured: top
+  sediment row of a resting two-layer column at 1.22 of its hydrostatic pressure, against
+  1.04 with ``own``; tests/validation/test_two_phase.py).
 
 In one phase both are 1/rho: eq. (5) as printed.
 
