@@ -132,9 +132,11 @@ class PPESystem:
         return len(self.b)
 
     def to_scipy(self):
+        """An independent scipy CSR copy: scipy may sort indices in place, which must never
+        reorder the reusable assembly buffers behind this system."""
         import scipy.sparse as sp
 
-        return sp.csr_matrix((self.data, self.indices, self.indptr), shape=(self.m, self.m))
+        return sp.csr_matrix((self.data.copy(), self.indices.copy(), self.indptr.copy()), shape=(self.m, self.m))
 
 
 class PPEAssembler:
@@ -416,7 +418,7 @@ def _ic_pcg(ptr, mid, col, val, diag, b, x, rtol, maxiter, precondition, tau):
     it = 0
     while True:  # restarts only if the recursive residual drifted from the true one
         rr = _residual(ptr, col, val, diag, b, x, r)
-        if rr <= tol2 or it >= maxiter:
+        if rr <= tol2 or it >= maxiter or not np.isfinite(rr):
             return it, np.sqrt(rr / bb)
         if precondition:
             rz = _mic_apply_dot(ptr, mid, col, val, dinv, r, v, z)
@@ -427,6 +429,8 @@ def _ic_pcg(ptr, mid, col, val, diag, b, x, rtol, maxiter, precondition, tau):
         while it < maxiter:
             it += 1
             qaq = _spmv_dot_ell(ecol, evals, ptr, col, val, diag, q, ap)
+            if not qaq > 0.0:  # breakdown (A not SPD, or NaN): leave to the true residual
+                break
             alpha = rz / qaq
             rr = 0.0
             for i in range(n):
@@ -442,6 +446,8 @@ def _ic_pcg(ptr, mid, col, val, diag, b, x, rtol, maxiter, precondition, tau):
                 for i in range(n):
                     z[i] = r[i]
                 rz_new = rr
+            if rz == 0.0:
+                break
             beta = rz_new / rz
             rz = rz_new
             for i in range(n):
@@ -958,7 +964,7 @@ def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter, paral
     it = 0
     while True:
         rr = _residual(ptr, col, val, diag, b, x, r)
-        if rr <= tol2 or it >= maxiter:
+        if rr <= tol2 or it >= maxiter or not np.isfinite(rr):
             return it, np.sqrt(rr / bb)
         rz = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ecol, evals, F, X, r, z)
         q[:] = z
@@ -968,6 +974,8 @@ def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter, paral
                 qaq = _spmv_dot_ell_par(ecol, evals, ptr, col, val, diag, q, aq)
             else:
                 qaq = _spmv_dot_ell(ecol, evals, ptr, col, val, diag, q, aq)
+            if not qaq > 0.0:  # breakdown (A not SPD, or NaN): leave to the true residual
+                break
             alpha = rz / qaq
             rr = 0.0
             for i in range(n):
@@ -978,6 +986,8 @@ def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter, paral
             if rr <= tol2:
                 break
             rz_new = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ecol, evals, F, X, r, z)
+            if rz == 0.0:
+                break
             beta = rz_new / rz
             rz = rz_new
             for i in range(n):
@@ -1035,10 +1045,12 @@ def solve_scipy_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iteration
 
 
 def solve_amg_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int):
-    """CG preconditioned by a smoothed-aggregation AMG V-cycle (pyamg), rebuilt every call."""
+    """CG preconditioned by a smoothed-aggregation AMG V-cycle (pyamg), rebuilt every call.
+    pyamg gets a copy of the matrix: it rewrites the values of the matrix it is given (seen with
+    pyamg 5.4: the true residual computed afterwards was then garbage)."""
     import pyamg
 
-    ml = pyamg.smoothed_aggregation_solver(system.to_scipy(), symmetry="symmetric", max_coarse=500)
+    ml = pyamg.smoothed_aggregation_solver(system.to_scipy().copy(), symmetry="symmetric", max_coarse=500)
     residuals: list[float] = []
     x = ml.solve(system.b, x0=x0, tol=rtol, maxiter=max_iterations, accel="cg", residuals=residuals)
     return x, max(len(residuals) - 1, 0), _true_residual(system, x)

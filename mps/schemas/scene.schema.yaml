@@ -127,7 +127,7 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      method: {description: "PPE solver from mps.pressure.SOLVERS", type: string, default: mic_cg}
+      method: {description: "PPE solver from mps.pressure.SOLVERS", type: string, default: sa_cg}
       rtol: {description: "relative residual |b - A p| / |b|", type: number, exclusiveMinimum: 0, maximum: 0.1, default: 1.0e-8}
       max_iterations: {type: integer, minimum: 1, default: 5000}
   gauges:

@@ -1,0 +1,97 @@
+"""Shared fixtures: a session-scoped scratch directory, scene runners and small lattices.
+
+Simulations in tests run single-threaded and coarse (the whole suite must stay well under
+15 minutes on 2 cores); set ``NUMBA_NUM_THREADS=1`` when running the suite.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SCENES = REPO / "config" / "scenes"
+REFERENCE = REPO / "reference"
+G = 9.81
+
+
+@pytest.fixture(scope="session")
+def session_tmp(tmp_path_factory) -> Path:
+    """One scratch directory shared by every test of the session (stores, logs)."""
+    return tmp_path_factory.mktemp("mps_session")
+
+
+def scene_path(name: str) -> Path:
+    return SCENES / (name if name.endswith(".yaml") else f"{name}.yaml")
+
+
+def simulate(name: str, overrides: list[str] | None = None):
+    """Load a scene with ``--set``-style overrides and run it in memory; returns the Simulation
+    (``sim.recorder`` gauges, ``sim.snapshots``, ``sim.diagnostics``, ``sim.state``)."""
+    from mps.run import run, setup
+    from mps.scene import load_scene
+
+    sim = setup(load_scene(scene_path(name), overrides or []))
+    run(sim, log=None)
+    return sim
+
+
+@pytest.fixture(scope="session")
+def run_scene():
+    """The :func:`simulate` helper as a fixture."""
+    return simulate
+
+
+def run_cli(*args: str, cwd: Path = REPO, timeout: float = 600) -> subprocess.CompletedProcess:
+    """``python -m mps ARGS`` in a subprocess (single numba thread); returns the completed process."""
+    env = dict(os.environ, NUMBA_NUM_THREADS=os.environ.get("NUMBA_NUM_THREADS", "1"))
+    return subprocess.run([sys.executable, "-m", "mps", *args], cwd=cwd, env=env, capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def square_lattice(n_side: int, d0: float):
+    """An ``n_side x n_side`` block of liquid particles on the lattice ((i + 1/2) d0, (j + 1/2) d0)."""
+    from mps import KIND_LIQUID
+
+    ii, jj = np.meshgrid(np.arange(n_side), np.arange(n_side), indexing="ij")
+    x = ((ii + 0.5) * d0).ravel()
+    z = ((jj + 0.5) * d0).ravel()
+    kind = np.full(x.shape, KIND_LIQUID, dtype=np.int8)
+    return x, z, kind
+
+
+def neighbour_list(x: np.ndarray, z: np.ndarray, radius: float, skin: float = 0.0, capacity: int = 48):
+    """A built :class:`mps.neighbors.NeighborList` over the bounding box of the points."""
+    from mps.neighbors import NeighborList
+
+    pad = 1e-9 + radius
+    box = (float(x.min()) - pad, float(x.max()) + pad, float(z.min()) - pad, float(z.max()) + pad)
+    nl = NeighborList(len(x), radius, skin=skin, box=box, capacity=capacity)
+    nl.build(x, z)
+    return nl
+
+
+def interior(x: np.ndarray, z: np.ndarray, margin: float) -> np.ndarray:
+    """Particles at least ``margin`` from the edges of the block (full neighbourhoods)."""
+    return ((x - x.min() >= margin) & (x.max() - x >= margin) & (z - z.min() >= margin)
+            & (z.max() - z >= margin))
+
+
+SHORT_RUN = ["d0=0.02", "t_end=0.05", "output.snapshot_times_s=[0.0,0.02,0.05]"]
+
+
+@pytest.fixture(scope="session")
+def short_store(session_tmp):
+    """A short dam break (d0 = 0.02, t_end = 0.05 s) written by the CLI: (store path, overrides, proc)."""
+    out = session_tmp / "short_dam_break.zarr"
+    args = ["run", str(scene_path("dam_break")), "--out", str(out), "--quiet"]
+    for item in SHORT_RUN:
+        args += ["--set", item]
+    proc = run_cli(*args)
+    assert proc.returncode == 0, proc.stderr
+    return out, list(SHORT_RUN), proc

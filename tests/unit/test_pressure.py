@@ -1,0 +1,95 @@
+"""PPE matrix properties and every solver in mps.pressure.SOLVERS on a real assembled system."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.sparse.linalg as spla
+
+from mps import KIND_DUMMY
+from mps.pressure import SOLVERS, PPEAssembler, PPESystem
+from mps.terms.density import particle_number_density
+from mps.terms.source import pnd_source
+from mps.terms.surface import surface_by_pnd
+from tests.conftest import interior, neighbour_list, simulate, square_lattice
+
+
+@pytest.fixture(scope="module")
+def system():
+    """The PPE of the dam break after 0.05 s at d0 = 0.01 (moving, with a free surface):
+    built from the run's own state with the engine's kernels, as the stepper does."""
+    sim = simulate("dam_break", ["d0=0.01", "t_end=0.05", "output.snapshot_times_s=[]"])
+    s, prm = sim.state, sim.params
+    nl = sim.stepper.neighbors
+    nl.build(s.x, s.z)
+    n = np.zeros(s.n)
+    particle_number_density(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n)
+    surf = np.zeros(s.n, dtype=np.bool_)
+    surface_by_pnd(n, s.kind, prm.beta * prm.n0, surf)
+    b = np.zeros(s.n)
+    pnd_source(n, prm.n0, 1.0e-3, 1.0, b)
+    sysm = PPEAssembler(s.n).assemble(s.x, s.z, s.kind, s.rho, b, surf, nl.nbr, nl.count, prm.re_pnd,
+                                      prm.lap_coef_pnd)
+    assert sysm.m > 200 and np.linalg.norm(sysm.b) > 0
+    # own copies. NB: to_scipy() shares `data` with the system (scipy copies int64 indices down to
+    # int32), so a scipy op that sorts indices in place would scramble the system: use .copy()
+    sysm = PPESystem(*(np.array(a, copy=True) for a in (sysm.indptr, sysm.indices, sysm.data, sysm.b,
+                                                         sysm.particle_of_row)))
+    return sysm, s
+
+
+def test_ppe_matrix_symmetric_positive_diagonal_diagonally_dominant(system):
+    sysm, s = system
+    A = sysm.to_scipy().copy()
+    assert abs(A - A.T).max() <= 1e-12 * abs(A).max()  # symmetric to round-off
+    d = A.diagonal()
+    assert np.all(d > 0)
+    off = np.asarray(abs(A).sum(axis=1)).ravel() - d
+    assert np.all(off <= d * (1 + 1e-12))  # weakly diagonally dominant (Dirichlet rows drop out)
+    assert np.all(A.data[A.indices != np.repeat(np.arange(sysm.m), np.diff(A.indptr))] <= 0)
+    # rows are non-dummy, non-surface particles only
+    assert np.all(s.kind[sysm.particle_of_row] != KIND_DUMMY)
+    # positive definite: the smallest eigenvalue is positive
+    lam = spla.eigsh(A, k=1, which="SA", return_eigenvectors=False, tol=1e-6, maxiter=5000)[0]
+    assert lam > 0
+
+
+@pytest.mark.parametrize("name", sorted(SOLVERS))
+def test_solver_reaches_rtol_against_spsolve(system, name):
+    sysm, _ = system
+    A = sysm.to_scipy().copy().tocsc()
+    exact = spla.spsolve(A, sysm.b)
+    rtol = 1e-8
+    x, iterations, residual = SOLVERS[name](sysm, np.zeros(sysm.m), rtol, 5000)
+    true_res = np.linalg.norm(sysm.b - A @ x) / np.linalg.norm(sysm.b)
+    assert iterations > 0
+    assert residual <= rtol * (1 + 1e-9)  # the solver's own (recursive) estimate
+    # the true residual may drift from CG's recursive one by round-off: allow a factor 2
+    assert true_res <= 2 * rtol
+    # error bound: |x - x*| / |x*| <= cond(A) * rtol; cond ~ 1e3-1e4 here -> 1e-4 is safe
+    assert np.linalg.norm(x - exact) / np.linalg.norm(exact) < 1e-4
+
+
+def test_solver_warm_start_from_solution_needs_no_iterations(system):
+    sysm, _ = system
+    exact = spla.spsolve(sysm.to_scipy().copy().tocsc(), sysm.b)
+    x, iterations, residual = SOLVERS["mic_cg"](sysm, exact, 1e-8, 5000)
+    assert iterations <= 1 and residual <= 1e-8
+
+
+def test_ppe_operator_is_minus_laplacian_over_rho_on_quadratic_field():
+    """A p = -(1/rho) <lap p> (the matrix is stored negated): exact -4/rho for p = x^2 + z^2 on
+    interior rows of a full lattice (round-off tolerance)."""
+    from mps.weight import lattice_constants
+
+    d0, rho = 0.01, 1000.0
+    x, z, kind = square_lattice(15, d0)
+    c = lattice_constants(2.1, d0)
+    nl = neighbour_list(x, z, c.re)
+    surf = np.zeros(len(x), dtype=np.bool_)
+    sysm = PPEAssembler(len(x)).assemble(x, z, kind, np.full_like(x, rho), np.zeros_like(x), surf, nl.nbr,
+                                         nl.count, c.re, 4.0 / (c.lambda0 * c.n0))
+    A = sysm.to_scipy().copy()
+    p = (x**2 + z**2)[sysm.particle_of_row]
+    inner = interior(x, z, 3 * d0)[sysm.particle_of_row]
+    np.testing.assert_allclose((A @ p)[inner], -4.0 / rho, rtol=1e-9)
