@@ -12,8 +12,9 @@ $(STAMP): pyproject.toml constraints.txt
 	$(BIN)/pip install -q -c constraints.txt -e ".[pipeline,test]"
 	touch $(STAMP)
 
+# the main job: the paper reproduction pipeline at full resolution (d0 = 0.01 m) on 2 cores
 run: $(STAMP)
-	NUMBA_NUM_THREADS=1 $(BIN)/python -m mps run config/scenes/dam_break.yaml --out results/dam_break/run.zarr
+	$(BIN)/snakemake -c2
 
 test: $(STAMP)
 	NUMBA_NUM_THREADS=1 $(BIN)/python -m pytest -q
