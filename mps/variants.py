@@ -41,6 +41,7 @@ from mps.geometry import Particles
 from mps.weight import lattice_constants
 
 VARIANTS = ("flat", "bed")
+MAX_START_PND_RATIO = 1.1  # no water next to the frozen bed starts squeezed above this x n0
 
 # where each particle of a single-phase initial set comes from (the ``source`` variable)
 SOURCE_NAMES = ("still_water", "column", "tank_wall", "frozen_bed")
@@ -119,13 +120,16 @@ class BedVariant:
 
 
 def freeze_bed(flat: Particles, source: np.ndarray, fx: np.ndarray, fz: np.ndarray, d0: float,
-               overlap_d0: float, re_pnd_d0: float = 2.1, wall_pnd_ratio: float = 0.97) -> BedVariant:
-    """SPEC 3, variant ``bed``: add the frozen sediment as walls; remove water overlapping it."""
+               overlap_d0: float, re_pnd_d0: float = 2.1, wall_pnd_ratio: float = 0.97,
+               max_pnd_ratio: float = MAX_START_PND_RATIO) -> BedVariant:
+    """SPEC 3, variant ``bed``: add the frozen sediment as walls; remove water overlapping it
+    (closer than ``overlap_d0`` d0, then any water still squeezed above ``max_pnd_ratio``)."""
     fx, fz = np.asarray(fx, float), np.asarray(fz, float)
     tank = flat.kind > KIND_SOLID
     kinds = classify_frozen(fx, fz, flat.x[tank], flat.z[tank], d0, re_pnd_d0, wall_pnd_ratio)
     near = distance_to_set(flat.x, flat.z, fx, fz) < overlap_d0 * d0
     drop = near & (flat.kind == KIND_LIQUID)
+    drop |= _squeezed(flat, ~drop, fx, fz, d0, re_pnd_d0, max_pnd_ratio)
     keep = ~drop
     zeros = np.zeros(len(fx))
     frozen = Particles(fx, fz, zeros, zeros.copy(), kinds)
@@ -136,6 +140,33 @@ def freeze_bed(flat: Particles, source: np.ndarray, fx: np.ndarray, fz: np.ndarr
     order = np.argsort(allp.kind, kind="stable")
     return BedVariant(allp.select(order), src[order], int(np.count_nonzero(drop & (source == SRC_WATER))),
                       int(np.count_nonzero(drop & (source == SRC_COLUMN))))
+
+
+def _squeezed(flat: Particles, kept: np.ndarray, fx: np.ndarray, fz: np.ndarray, d0: float,
+              re_pnd_d0: float, max_ratio: float) -> np.ndarray:
+    """Liquid particles to remove so that no water near the frozen bed starts above max_ratio n0.
+
+    The irregular frozen set and the water lattice overlap: at d0 = 0.01 m the best overlap
+    distance (0.7 d0) still left near-bed water at n/n0 up to 1.50, and the run tripped the
+    PND watch (n/n0 > 2) within 9 steps. The most squeezed particle is removed one at a time
+    (each removal relieves its neighbours) until none exceeds ``max_ratio``.
+    """
+    n0 = lattice_constants(re_pnd_d0, d0).n0
+    re = re_pnd_d0 * d0
+    drop = np.zeros(len(flat.x), dtype=bool)
+    frozen = np.column_stack([fx, fz])
+    cand = np.nonzero(kept & (flat.kind == KIND_LIQUID) & (distance_to_set(flat.x, flat.z, fx, fz) < re))[0]
+    if len(cand) == 0:
+        return drop
+    while True:
+        alive = kept & ~drop
+        pts = np.vstack([np.column_stack([flat.x[alive], flat.z[alive]]), frozen])
+        live = cand[~drop[cand]]
+        ratio = pnd(np.column_stack([flat.x[live], flat.z[live]]), pts, re, exclude_self=True) / n0
+        worst = int(np.argmax(ratio)) if len(ratio) else -1
+        if worst < 0 or ratio[worst] <= max_ratio:
+            return drop
+        drop[live[worst]] = True
 
 
 def distance_to_set(x: np.ndarray, z: np.ndarray, sx: np.ndarray, sz: np.ndarray) -> np.ndarray:

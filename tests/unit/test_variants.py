@@ -132,3 +132,26 @@ def test_water_pnd_near_bed_is_n0_for_a_lattice_bed():
     r = water_pnd_near_bed(p, src, D0)
     inner = len(r) > 0
     assert inner and np.median(r) == pytest.approx(1.0)
+
+
+def test_freeze_bed_leaves_no_water_squeezed_above_the_start_bound():
+    """A frozen set off the lattice squeezes the water next to it; after freeze_bed no water
+    near the bed starts above MAX_START_PND_RATIO n0 (the d0 = 0.01 m bed run tripped the PND
+    watch in 9 steps when it did)."""
+    import numpy as np
+
+    from mps.geometry import Particles
+    from mps.variants import MAX_START_PND_RATIO, SRC_FROZEN, SRC_WATER, freeze_bed, water_pnd_near_bed
+
+    d0 = 0.01
+    ii, jj = np.meshgrid(np.arange(-20, 20), np.arange(-30, 0), indexing="ij")
+    x, z = ((ii + 0.5) * d0).ravel(), ((jj + 0.5) * d0).ravel()
+    water = Particles(x, z, np.zeros_like(x), np.zeros_like(x), np.zeros(len(x), np.int8))
+    rng = np.random.default_rng(3)
+    fx = rng.uniform(-0.1, 0.1, 60)
+    fz = rng.uniform(-0.25, -0.15, 60)
+    v = freeze_bed(water, np.full(len(x), SRC_WATER, np.int8), fx, fz, d0, overlap_d0=0.5)
+    ratio = water_pnd_near_bed(v.particles, v.source, d0)
+    assert len(ratio) > 0
+    assert ratio.max() <= MAX_START_PND_RATIO + 1e-12
+    assert int(np.count_nonzero(v.source == SRC_FROZEN)) == 60
