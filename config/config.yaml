@@ -18,7 +18,7 @@ single:
   set: {} # dotted overrides of the single-phase scenes (after the solid is removed)
   overlap_d0: auto # water closer than this (x d0) to frozen sediment is removed; auto = PND scan
   overlap_candidates_d0: [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2]
-  wall_pnd_ratio: 0.97 # frozen particles with ground PND below this x n0 carry pressure
+  wall_pnd_ratio: 1.5 # frozen particles with ground PND below this x n0 carry pressure; 1.5 = all (see docs/pipeline.md)
 
 # stage 5, compare: tables, findings, figures
 compare:
@@ -49,3 +49,65 @@ compare:
 threads:
   multiphase: 2
   single: 1
+
+# target speed_accuracy (docs/studies.md): wall time against error, one cached run per point
+# (scheme, d0, rtol). A case's points are the product of its grid plus `points`; its `run`
+# subsection is the only params of its run jobs, so adding a point reruns just that point
+# and the chart.
+speed_accuracy:
+  dam_break:
+    run:
+      scene: config/scenes/dam_break.yaml
+      set: {t_end: 0.25} # T = t sqrt(2 g / L) = 2.5 at t = 0.216 s
+    grid:
+      schemes: [paper, stabilized]
+      d0: [0.008, 0.006, 0.004, 0.003]
+      rtol: [1.0e-8, 1.0e-5]
+    points: [] # extra points, e.g. [{scheme: paper, d0: 0.005, rtol: 1.0e-8}]
+    column_width_m: 0.146 # L of Martin & Moyce (Z = x_front / L, T = t sqrt(2 g / L))
+    t_range: [0.5, 2.5] # the RMS of dZ is taken over these T
+  landslide:
+    run:
+      scene: config/scenes/landslide.yaml
+      set: {} # the scene's t_end = 3 s: the main crests have passed the 3 m gauge
+    grid:
+      schemes: [paper]
+      d0: [0.02, 0.014, 0.01]
+      rtol: [1.0e-8]
+    # stabilized at d0 = 0.01 (~9,000 steps, about 2x the cost of paper) was left out to keep the
+    # full target under ~40 min on a shared 2-core machine
+    points:
+      - {scheme: stabilized, d0: 0.02, rtol: 1.0e-8}
+      - {scheme: stabilized, d0: 0.014, rtol: 1.0e-8}
+    gauges_m: [1.0, 3.0]
+    reference_scheme: paper # errors relative to this scheme's finest run (smallest d0, then rtol)
+    crest: {hump_fraction: 0.5, prominence_fraction: 0.05} # mps.analysis.main_crest
+  plot:
+    dpi: 150
+
+# target stability (docs/studies.md): where each scheme fails, alpha_dt x beta x scheme per case.
+# time.dt_max_s is raised from 1 ms (which would hide alpha_dt) so that the Courant number of
+# eq. 4 sets dt in the flow; output times (gauges, snapshots) still cap a step at their interval.
+# Not higher: at rest v_max = 0 and eq. 4 gives dt = dt_max, so with 0.02 s the first step was
+# 10 ms (the gauge interval) and most runs failed in the first steps whatever alpha_dt.
+stability:
+  alpha_dt: [0.1, 0.2, 0.4, 0.8]
+  beta: [0.95, 0.97, 0.99]
+  schemes: [paper, stabilized]
+  dt_max_s: 0.002
+  cases:
+    hydrostatic:
+      scene: config/scenes/hydrostatic.yaml
+      set: {gauges.interval_s: 0.02} # so that output times never cut a step below dt_max
+      snapshot_interval_s: 0.02
+    dam_break:
+      scene: config/scenes/dam_break.yaml
+      set: {t_end: 0.4} # past the impact on the far wall (t ~ 0.26 s); the scene's snapshots every 0.1 s
+  hydrostatic:
+    water_top_m: 0.2 # still water level of the tank
+    measure_last_s: 1.0 # pressure noise and false surface over the last second
+  dam_break:
+    column_width_m: 0.146 # RMS of dZ (Martin & Moyce) of the runs that reach T = 2.5
+    t_range: [0.5, 2.5]
+  plot:
+    dpi: 150

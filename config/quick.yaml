@@ -12,3 +12,24 @@ compare:
 threads:
   multiphase: 1
   single: 1
+speed_accuracy:
+  dam_break:
+    grid:
+      d0: [0.01, 0.008]
+  landslide:
+    run:
+      set: {t_end: 2.8}
+    grid:
+      schemes: [paper, stabilized]
+      d0: [0.04, 0.03]
+    points: []
+stability:
+  alpha_dt: [0.2, 0.8]
+  beta: [0.95, 0.99]
+  cases:
+    hydrostatic:
+      set: {d0: 0.02, t_end: 0.5, gauges.interval_s: 0.02}
+    dam_break:
+      set: {d0: 0.008, t_end: 0.25}
+  hydrostatic:
+    measure_last_s: 0.2

@@ -6,7 +6,9 @@ Pure functions on arrays and stores; no physics of their own.
 * :func:`surge_front_error` - dZ = Z_sim - Z_exp of a dam-break run at the reference T;
 * :func:`hydrostatic_measures` - mean and noise of the lowest-row pressure of a still tank and
   the count of interior particles wrongly flagged as free surface;
-* :func:`pareto_front` - the points no other point beats in both cost and error.
+* :func:`pareto_front` - the points no other point beats in both cost and error;
+* :func:`finest_point` - the reference run of a resolution study (smallest d0, then rtol);
+* :func:`crest_errors` - crest heights and times of a run against a reference run.
 """
 
 from __future__ import annotations
@@ -82,3 +84,33 @@ def pareto_front(cost: np.ndarray, error: np.ndarray) -> np.ndarray:
         others = (cost <= cost[i]) & (error <= error[i]) & ((cost < cost[i]) | (error < error[i]))
         mask[i] = not np.any(others)
     return mask
+
+
+def finest_point(points: list[dict], scheme: str) -> int:
+    """Index of the finest point of ``scheme`` (smallest d0, then smallest rtol) in ``points``.
+
+    Each point is a mapping with keys ``scheme``, ``d0`` and ``rtol``; ValueError if the scheme
+    has no point.
+    """
+    own = [i for i, p in enumerate(points) if p["scheme"] == scheme]
+    if not own:
+        raise ValueError(f"no point of scheme {scheme!r} (schemes: {sorted({p['scheme'] for p in points})})")
+    return min(own, key=lambda i: (float(points[i]["d0"]), float(points[i]["rtol"])))
+
+
+def crest_errors(heights_m, times_s, ref_heights_m, ref_times_s) -> dict:
+    """Crest heights and times at each gauge against a reference run.
+
+    Returns per gauge the relative height error ``|h - h_ref| / h_ref`` (``height_rel``) and
+    the signed time error ``t - t_ref`` [s] (``time_s``), and the scalar error of the study:
+    the mean of the relative height errors over the gauges (``mean_height_rel``; NaN if any
+    gauge is NaN, so a missing crest is never averaged away).
+    """
+    h, t = np.asarray(heights_m, dtype=float), np.asarray(times_s, dtype=float)
+    h_ref, t_ref = np.asarray(ref_heights_m, dtype=float), np.asarray(ref_times_s, dtype=float)
+    if not (h.shape == t.shape == h_ref.shape == t_ref.shape):
+        raise ValueError(f"crest arrays differ in shape: {h.shape}, {t.shape}, {h_ref.shape}, {t_ref.shape}")
+    if np.any(h_ref <= 0.0):
+        raise ValueError(f"reference crest heights must be positive: {h_ref.tolist()}")
+    rel = np.abs(h - h_ref) / h_ref
+    return {"height_rel": rel, "time_s": t - t_ref, "mean_height_rel": float(np.mean(rel))}

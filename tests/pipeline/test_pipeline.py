@@ -50,16 +50,21 @@ def dry_run(work: Path) -> set[str]:
     return rules
 
 
-@pytest.fixture(scope="module")
-def quick(tmp_path_factory):
-    work = tmp_path_factory.mktemp("pipeline")
+def copy_checkout(work: Path, names=("Snakefile", "workflow", "config", "mps")) -> Path:
+    """Copy the parts of the repository a pipeline run needs (mtimes kept, numba caches included)."""
     ignore = shutil.ignore_patterns("results", ".snakemake", "*.pyc")
-    for name in ("Snakefile", "workflow", "config", "mps"):
+    for name in names:
         src = REPO / name
         if src.is_dir():
             shutil.copytree(src, work / name, ignore=ignore)
         else:
             shutil.copy2(src, work / name)
+    return work
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    work = copy_checkout(tmp_path_factory.mktemp("pipeline"))
     start = time.perf_counter()
     res = _snakemake(work, "-c2")
     elapsed = time.perf_counter() - start

@@ -30,9 +30,13 @@ SINGLE_DIR = "results/single/{variant}/run"
 LOGS = "results/logs"
 
 
-def canonical(name):
-    """One config section as canonical JSON (sorted keys): the only params of its rules."""
-    return json.dumps(config[name], sort_keys=True, separators=(",", ":"))
+def canonical(name, *keys):
+    """One config section (or a subsection, by keys) as canonical JSON (sorted keys): the only
+    params of its rules."""
+    section = config[name]
+    for key in keys:
+        section = section[key]
+    return json.dumps(section, sort_keys=True, separators=(",", ":"))
 
 
 def scene_sets(overrides):
@@ -55,11 +59,43 @@ def _package_files(patterns, exclude=()):
 # stage uses are listed as its inputs (snakemake checksums them, so only a content change
 # reruns). The pipeline's own modules are kept apart so that an edit to them reruns only the
 # stages that import them.
-OWN_MODULES = ("analysis.py", "variants.py")
+OWN_MODULES = ("analysis.py", "variants.py", "studies.py")
 ENGINE_CODE = _package_files(["**/*.py", "schemas/*.yaml"], exclude=OWN_MODULES)
 ANALYSIS_CODE = _package_files(["__init__.py", "store.py", "analysis.py"])
 VARIANTS_CODE = [*ENGINE_CODE, *_package_files(["variants.py"])]
 COMPARE_CODE = _package_files(["__init__.py", "store.py", "analysis.py", "variants.py"])
+
+
+# The studies (workflow/rules/speed_accuracy.smk, stability.smk): their run jobs do not import
+# mps/studies.py, so an edit to it reruns only the tables and charts.
+STUDY_ENGINE_CODE = ENGINE_CODE  # mps/studies.py is not engine code (OWN_MODULES)
+STUDIES_CODE = _package_files(["__init__.py", "store.py", "analysis.py", "studies.py"])
+SCHEMES = ("paper", "stabilized")  # mps.schemes
+NUMBER = r"[0-9.]+(e[-+]?[0-9]+)?"  # a number as study_number writes it into a path
+
+
+def study_number(value):
+    """A number as it appears in a study path (wildcard): 0.004, 1e-08."""
+    return f"{float(value):g}"
+
+
+def yaml_value(value):
+    """A `--set` value the engine reads back as the same YAML value (floats keep a dot: 1.0e-08)."""
+    if isinstance(value, float):
+        text = repr(value)
+        mantissa, e, exponent = text.partition("e")
+        return text if "." in mantissa or not e else f"{mantissa}.0e{exponent}"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(yaml_value(v) for v in value) + "]"
+    return json.dumps(value)
+
+
+def study_sets(overrides):
+    """`--set key=value` arguments of a study run (sorted keys)."""
+    return " ".join(
+        f"--set {shlex.quote(f'{k}={yaml_value(v)}')}"
+        for k, v in sorted(overrides.items())
+    )
 
 
 def compare_outputs():
@@ -68,4 +104,106 @@ def compare_outputs():
         *[f"results/figures/snapshots_{run}.png" for run in RUNS],
         "results/tables/gauges.csv",
         "results/tables/paper_findings.md",
+    ]
+
+
+# --- target speed_accuracy (workflow/rules/speed_accuracy.smk)
+SA_CASES = ("dam_break", "landslide")
+SA_RUN_DIR = "results/speed_accuracy/{case}/{scheme}/d0_{d0}_rtol_{rtol}"
+
+
+def sa_points(case):
+    """The points of a case: its grid (schemes x d0 x rtol) then its extra points, unique."""
+    section = config["speed_accuracy"][case]
+    grid = section["grid"]
+    points = [
+        {"scheme": s, "d0": d, "rtol": r}
+        for s in grid["schemes"]
+        for d in grid["d0"]
+        for r in grid["rtol"]
+    ]
+    points += section.get("points", [])
+    unique = {}
+    for p in points:
+        key = (p["scheme"], study_number(p["d0"]), study_number(p["rtol"]))
+        unique.setdefault(key, dict(zip(("scheme", "d0", "rtol"), key)))
+    return list(unique.values())
+
+
+def sa_run_dirs(case):
+    return [SA_RUN_DIR.format(case=case, **p) for p in sa_points(case)]
+
+
+def sa_sets(wildcards):
+    run = config["speed_accuracy"][wildcards.case]["run"]
+    return study_sets(
+        {
+            **run.get("set", {}),
+            "d0": float(wildcards.d0),
+            "scheme": wildcards.scheme,
+            "solver.rtol": float(wildcards.rtol),
+        }
+    )
+
+
+def speed_accuracy_outputs():
+    return [
+        f"results/{kind}/speed_accuracy_{case}.{ext}"
+        for case in SA_CASES
+        for kind, ext in (("figures", "png"), ("tables", "csv"))
+    ]
+
+
+# --- target stability (workflow/rules/stability.smk)
+ST_CASES = ("hydrostatic", "dam_break")
+ST_RUN_DIR = "results/stability/{case}/{scheme}/alpha_{alpha}_beta_{beta}"
+
+
+def st_points():
+    s = config["stability"]
+    return [
+        {"scheme": scheme, "alpha": study_number(a), "beta": study_number(b)}
+        for scheme in s["schemes"]
+        for a in s["alpha_dt"]
+        for b in s["beta"]
+    ]
+
+
+def st_run_dirs(case):
+    return [ST_RUN_DIR.format(case=case, **p) for p in st_points()]
+
+
+def st_snapshot_times(case):
+    """Snapshots every snapshot_interval_s from 0 to t_end (the case's set, else its scene)."""
+    c = config["stability"]["cases"][case]
+    step = c.get("snapshot_interval_s")
+    if step is None:
+        return None
+    t_end = c.get("set", {}).get("t_end")
+    if t_end is None:
+        t_end = yaml.safe_load(Path(c["scene"]).read_text())["t_end"]
+    n = int(t_end / step + 1e-9)
+    return [round(k * step, 9) for k in range(n + 1)]
+
+
+def st_sets(wildcards):
+    c = config["stability"]["cases"][wildcards.case]
+    sets = {
+        **c.get("set", {}),
+        "scheme": wildcards.scheme,
+        "time.alpha_dt": float(wildcards.alpha),
+        "free_surface.beta": float(wildcards.beta),
+        "time.dt_max_s": float(config["stability"]["dt_max_s"]),
+    }
+    times = st_snapshot_times(wildcards.case)
+    if times is not None:
+        sets["output.snapshot_times_s"] = times
+    return study_sets(sets)
+
+
+def stability_outputs():
+    return [
+        *[f"results/figures/stability_{case}.png" for case in ST_CASES],
+        *[f"results/tables/stability_{case}.csv" for case in ST_CASES],
+        "results/tables/stability.md",
     ]

@@ -5,12 +5,56 @@ description: >
   Unknown keys are rejected at every level.
 type: object
 additionalProperties: false
-required: [multiphase, extract, single, compare, threads]
+required: [multiphase, extract, single, compare, threads, speed_accuracy, stability]
 $defs:
   overrides:
     description: dotted scene keys -> values, passed to the scene as `--set key=value`
     type: object
     propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*(\\.[A-Za-z0-9_]+)*$"}
+  scheme: {enum: [paper, stabilized]}
+  run:
+    description: the scene of a study case and its dotted overrides (the params of its run jobs)
+    type: object
+    additionalProperties: false
+    required: [scene]
+    properties:
+      scene: {type: string, minLength: 1}
+      set: {$ref: "#/$defs/overrides", default: {}}
+  grid:
+    description: the points of a case are the product schemes x d0 x rtol (plus its extra points)
+    type: object
+    additionalProperties: false
+    required: [schemes, d0, rtol]
+    properties:
+      schemes: {type: array, items: {$ref: "#/$defs/scheme"}, minItems: 1, uniqueItems: true}
+      d0: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1, uniqueItems: true}
+      rtol: {description: solver.rtol of the PPE, type: array, items: {type: number, exclusiveMinimum: 0, maximum: 0.1}, minItems: 1, uniqueItems: true}
+  points:
+    description: extra points of a case, each its own run job
+    type: array
+    default: []
+    items:
+      type: object
+      additionalProperties: false
+      required: [scheme, d0, rtol]
+      properties:
+        scheme: {$ref: "#/$defs/scheme"}
+        d0: {type: number, exclusiveMinimum: 0}
+        rtol: {type: number, exclusiveMinimum: 0, maximum: 0.1}
+  plot:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      dpi: {type: integer, minimum: 50, maximum: 600, default: 150}
+  stability_case:
+    type: object
+    additionalProperties: false
+    required: [scene]
+    properties:
+      scene: {type: string, minLength: 1}
+      set: {$ref: "#/$defs/overrides", default: {}}
+      snapshot_interval_s: {description: "if set, snapshots every this many seconds (output.snapshot_times_s)", type: number, exclusiveMinimum: 0}
   range:
     type: array
     items: {type: number}
@@ -111,3 +155,71 @@ properties:
     properties:
       multiphase: {type: integer, minimum: 1, default: 2}
       single: {type: integer, minimum: 1, default: 1}
+  speed_accuracy:
+    description: target speed_accuracy (docs/studies.md) - wall time against error per (scheme, d0, rtol)
+    type: object
+    additionalProperties: false
+    required: [dam_break, landslide]
+    properties:
+      dam_break:
+        description: surge front against Martin & Moyce (1952), RMS of dZ over t_range (mps.studies.surge_front_error)
+        type: object
+        additionalProperties: false
+        required: [run, grid]
+        properties:
+          run: {$ref: "#/$defs/run"}
+          grid: {$ref: "#/$defs/grid"}
+          points: {$ref: "#/$defs/points"}
+          column_width_m: {description: L of the column, type: number, exclusiveMinimum: 0, default: 0.146}
+          t_range: {description: "range of T = t sqrt(2 g / L) of the RMS", $ref: "#/$defs/range", default: [0.5, 2.5]}
+      landslide:
+        description: crest heights and times at the gauges against the finest run of reference_scheme
+        type: object
+        additionalProperties: false
+        required: [run, grid]
+        properties:
+          run: {$ref: "#/$defs/run"}
+          grid: {$ref: "#/$defs/grid"}
+          points: {$ref: "#/$defs/points"}
+          gauges_m: {type: array, items: {type: number}, minItems: 1, default: [1.0, 3.0]}
+          reference_scheme: {$ref: "#/$defs/scheme", default: paper}
+          crest:
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              hump_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5}
+              prominence_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.05}
+      plot: {$ref: "#/$defs/plot"}
+  stability:
+    description: target stability (docs/studies.md) - outcome of every alpha_dt x beta x scheme per case
+    type: object
+    additionalProperties: false
+    required: [alpha_dt, beta, schemes, cases]
+    properties:
+      alpha_dt: {description: Courant numbers (time.alpha_dt), type: array, items: {type: number, exclusiveMinimum: 0, maximum: 2.0}, minItems: 1, uniqueItems: true}
+      beta: {description: surface thresholds (free_surface.beta), type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 1, uniqueItems: true}
+      schemes: {type: array, items: {$ref: "#/$defs/scheme"}, minItems: 1, uniqueItems: true}
+      dt_max_s: {description: "time.dt_max_s of every stability run (the 1 ms default would hide alpha_dt)", type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.002}
+      cases:
+        type: object
+        additionalProperties: false
+        required: [hydrostatic, dam_break]
+        properties:
+          hydrostatic: {$ref: "#/$defs/stability_case"}
+          dam_break: {$ref: "#/$defs/stability_case"}
+      hydrostatic:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          water_top_m: {description: still water level, type: number, exclusiveMinimum: 0, default: 0.2}
+          measure_last_s: {description: noise and false surface over this last stretch of the run, type: number, exclusiveMinimum: 0, default: 1.0}
+      dam_break:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          column_width_m: {type: number, exclusiveMinimum: 0, default: 0.146}
+          t_range: {$ref: "#/$defs/range", default: [0.5, 2.5]}
+      plot: {$ref: "#/$defs/plot"}
