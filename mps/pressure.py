@@ -256,19 +256,6 @@ def _spmv_dot(ptr, col, val, diag, v, out):
     return s2
 
 
-@njit(cache=True, parallel=True)
-def _spmv_dot_par(ptr, col, val, diag, v, out):
-    """out = A v (split CSR) and returns v . out; prange over rows (numba reduction)."""
-    s2 = 0.0
-    for i in prange(diag.shape[0]):
-        s = diag[i] * v[i]
-        for k in range(ptr[i], ptr[i + 1]):
-            s += val[k] * v[col[k]]
-        out[i] = s
-        s2 += s * v[i]
-    return s2
-
-
 ELL_WIDTH = 12  # interior rows of the MPS PPE (re = 2.1 d0) have 12 off-diagonals
 
 
@@ -296,22 +283,6 @@ def _spmv_dot_ell(ecol, evals, ptr, col, val, diag, v, out):
     w = ecol.shape[1]
     s2 = 0.0
     for i in range(diag.shape[0]):
-        s = diag[i] * v[i]
-        for t in range(w):
-            s += evals[i, t] * v[ecol[i, t]]
-        for k in range(ptr[i] + w, ptr[i + 1]):
-            s += val[k] * v[col[k]]
-        out[i] = s
-        s2 += s * v[i]
-    return s2
-
-
-@njit(cache=True, parallel=True)
-def _spmv_dot_ell_par(ecol, evals, ptr, col, val, diag, v, out):
-    """``_spmv_dot_ell`` over prange (numba reduction for the dot product)."""
-    w = ecol.shape[1]
-    s2 = 0.0
-    for i in prange(diag.shape[0]):
         s = diag[i] * v[i]
         for t in range(w):
             s += evals[i, t] * v[ecol[i, t]]
@@ -936,10 +907,10 @@ def _gs_forward_full(ptr, col, val, dinv, f, x):
 
 
 @njit(cache=True)
-def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter, parallel):
+def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter):
     """CG (Saad 2003, alg. 9.1) preconditioned by the AMG V-cycle ``_vcycle``, in one jitted
     loop with fused updates; stops on the recursive residual, then checks the true one and
-    restarts from x if they disagree. ``parallel`` runs the CG mat-vec with prange."""
+    restarts from x if they disagree."""
     ptr, col, val, diag = Ap[0], Ac[0], Av[0], Ad[0]
     n = b.shape[0]
     ecol = np.empty((n, ELL_WIDTH), dtype=np.int32)
@@ -970,10 +941,7 @@ def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter, paral
         q[:] = z
         while it < maxiter:
             it += 1
-            if parallel:
-                qaq = _spmv_dot_ell_par(ecol, evals, ptr, col, val, diag, q, aq)
-            else:
-                qaq = _spmv_dot_ell(ecol, evals, ptr, col, val, diag, q, aq)
+            qaq = _spmv_dot_ell(ecol, evals, ptr, col, val, diag, q, aq)
             if not qaq > 0.0:  # breakdown (A not SPD, or NaN): leave to the true residual
                 break
             alpha = rz / qaq
@@ -1002,8 +970,7 @@ SA_MAX_COARSE = 300
 
 
 def solve_sa_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int,
-                theta: float = SA_THETA, omega: float = SA_OMEGA, max_coarse: int = SA_MAX_COARSE,
-                parallel: bool = False):
+                theta: float = SA_THETA, omega: float = SA_OMEGA, max_coarse: int = SA_MAX_COARSE):
     """CG preconditioned by a smoothed-aggregation AMG V(1,1)-cycle with Gauss-Seidel
     smoothing, all in numba; the hierarchy is rebuilt every call (the matrix changes every
     step). See ``_amg_setup``, ``_vcycle``, ``_amg_pcg``."""
@@ -1012,13 +979,8 @@ def solve_sa_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: 
         return x, 0, 0.0
     ptr, mid, col, val, diag = _split(system)
     h = _amg_setup(ptr, mid, col, val, diag, theta, omega, max_coarse, 12)
-    it, res = _amg_pcg(*h, system.b, x, rtol, max_iterations, parallel)
+    it, res = _amg_pcg(*h, system.b, x, rtol, max_iterations)
     return x, int(it), float(res)
-
-
-def solve_sa_cg_par(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int):
-    """``sa_cg`` with the CG mat-vec over prange (the V-cycle stays serial)."""
-    return solve_sa_cg(system, x0, rtol, max_iterations, parallel=True)
 
 
 def _true_residual(system: PPESystem, x: np.ndarray) -> float:
@@ -1061,7 +1023,6 @@ SOLVERS = {
     "dic_cg": solve_dic_cg,
     "mic_cg": solve_mic_cg,
     "sa_cg": solve_sa_cg,
-    "sa_cg_par": solve_sa_cg_par,
     "scipy_cg": solve_scipy_cg,
     "amg_cg": solve_amg_cg,
 }
