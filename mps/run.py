@@ -210,7 +210,8 @@ def datasets(sim: Simulation) -> dict[str, xr.Dataset]:
     times = np.asarray(rec.times)
     gauge_vars = {
         "eta": (("gauge", "time"), np.asarray(rec.eta).reshape(len(times), -1).T,
-                {"units": "m", "long_name": "water level above still water (connected fluid column)"}),
+                {"units": "m", "long_name": "water surface elevation z of the connected fluid column "
+                 "(above still water where the scene puts z = 0 at the still water level, as sloped_beach does)"}),
     }
     if rec.has_solid:
         gauge_vars["interface"] = (("gauge", "time"), np.asarray(rec.interface).reshape(len(times), -1).T,
