@@ -66,7 +66,16 @@ class Stepper:
         prm = self.params
         self.neighbors.ensure_valid(s.x, s.z)
         particle_number_density(s.x, s.z, s.kind, self.neighbors.nbr, self.neighbors.count, prm.re_pnd, s.n_star)
-        surface_by_pnd(s.n_star, s.kind, prm.beta * prm.n0, s.is_surface)
+        self._surface(s)
+
+    def _surface(self, s: State) -> None:
+        """Free-surface flags from n* (eq. 15, or the two-criterion test of the scheme)."""
+        prm, nl = self.params, self.neighbors
+        if self.two_criteria_surface:
+            surface_by_pnd_and_count(s.x, s.z, s.n_star, s.kind, nl.nbr, nl.count, prm.re_pnd,
+                                     prm.beta * prm.n0, SURFACE_COUNT_RATIO * prm.neighbours0, s.is_surface)
+        else:
+            surface_by_pnd(s.n_star, s.kind, prm.beta * prm.n0, s.is_surface)
 
     def step(self, s: State, dt: float) -> StepInfo:
         prm = self.params
@@ -99,11 +108,7 @@ class Stepper:
         nl.ensure_valid(s.x, s.z)
         clock.lap("neighbors")
         particle_number_density(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, s.n_star)
-        if self.two_criteria_surface:
-            surface_by_pnd_and_count(s.x, s.z, s.n_star, s.kind, nl.nbr, nl.count, prm.re_pnd,
-                                     prm.beta * prm.n0, SURFACE_COUNT_RATIO * prm.neighbours0, s.is_surface)
-        else:
-            surface_by_pnd(s.n_star, s.kind, prm.beta * prm.n0, s.is_surface)
+        self._surface(s)
         clock.lap("pnd_surface")
         if self.mixed_source:
             velocity_divergence(s.x, s.z, s.u, s.w, s.kind, nl.nbr, nl.count, prm.re_pnd, prm.grad_coef, s.div_u)
