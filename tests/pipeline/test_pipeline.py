@@ -136,7 +136,8 @@ def test_completed_run_is_up_to_date(quick):
     assert dry_run(quick) == set()
 
 
-def _edit_config(work: Path, change) -> str:
+def edit_quick_config(work: Path, change) -> str:
+    """Apply ``change`` to config/quick.yaml of a checkout copy; returns the original text."""
     path = work / "config/quick.yaml"
     original = path.read_text()
     cfg = yaml.safe_load(original)
@@ -155,7 +156,7 @@ def _edit_config(work: Path, change) -> str:
 ])
 def test_config_edit_reruns_only_its_stages(quick, case, change, expected):
     path = quick / "config/quick.yaml"
-    original = _edit_config(quick, change)
+    original = edit_quick_config(quick, change)
     try:
         assert dry_run(quick) == expected, case
     finally:

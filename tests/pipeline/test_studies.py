@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from tests.pipeline.test_pipeline import _snakemake, copy_checkout
+from tests.pipeline.test_pipeline import _snakemake, copy_checkout, edit_quick_config
 
 pytestmark = pytest.mark.slow
 TARGETS = ("speed_accuracy", "stability")
@@ -53,15 +53,6 @@ def dry_counts(work: Path, *targets: str) -> dict[str, int]:
     for name in ("total", "all", *TARGETS):
         counts.pop(name, None)
     return counts
-
-
-def _edit_quick(work: Path, change) -> str:
-    path = work / "config/quick.yaml"
-    original = path.read_text()
-    cfg = yaml.safe_load(original)
-    change(cfg)
-    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
-    return original
 
 
 @pytest.fixture(scope="module")
@@ -131,7 +122,7 @@ def test_completed_targets_are_up_to_date(studies):
 
 def test_adding_a_point_reruns_only_that_point_and_its_chart(studies):
     point = {"scheme": "paper", "d0": 0.009, "rtol": 1.0e-8}
-    original = _edit_quick(studies, lambda c: c["speed_accuracy"]["dam_break"].update(points=[point]))
+    original = edit_quick_config(studies, lambda c: c["speed_accuracy"]["dam_break"].update(points=[point]))
     try:
         assert dry_counts(studies, *TARGETS) == {"speed_accuracy_run": 1, "speed_accuracy_dam_break": 1}
     finally:
@@ -146,7 +137,7 @@ def test_adding_a_point_reruns_only_that_point_and_its_chart(studies):
     (lambda c: c["stability"].setdefault("hydrostatic", {}).update(water_top_m=0.21), {"stability_summary": 1}),
 ])
 def test_config_edit_reruns_only_what_reads_it(studies, change, expected):
-    original = _edit_quick(studies, change)
+    original = edit_quick_config(studies, change)
     try:
         assert dry_counts(studies, *TARGETS) == expected
     finally:
@@ -169,7 +160,7 @@ def test_a_run_stopped_by_an_engine_watch_is_a_row(studies):
     def tight(c):
         c["stability"]["cases"]["dam_break"]["set"]["checks.max_speed_m_s"] = 0.2
 
-    original = _edit_quick(studies, tight)
+    original = edit_quick_config(studies, tight)
     try:
         n = len(_merged_config(studies)["stability"]["alpha_dt"]) * 2 * 2
         assert dry_counts(studies, "stability") == {"stability_run": n, "stability_summary": 1}
