@@ -98,6 +98,7 @@ class NeighborList:
         self.x_ref = np.empty(n)
         self.z_ref = np.empty(n)
         self.builds = 0
+        self.stale = True  # no list yet
 
     def build(self, x: np.ndarray, z: np.ndarray) -> None:
         _bin(x, z, self.xmin, self.zmin, self.cell, self.nx, self.nz, self.cell_of, self.cell_start,
@@ -111,8 +112,14 @@ class NeighborList:
         self.x_ref[:] = x
         self.z_ref[:] = z
         self.builds += 1
+        self.stale = False
+
+    def invalidate(self) -> None:
+        """Force a rebuild at the next :meth:`ensure_valid` (restart points: a resumed run and an
+        uninterrupted one must then hold the same list, entry for entry)."""
+        self.stale = True
 
     def ensure_valid(self, x: np.ndarray, z: np.ndarray) -> None:
         """Rebuild if any particle moved more than skin/2 since the last build."""
-        if self.builds == 0 or max_displacement(x, z, self.x_ref, self.z_ref) > 0.5 * self.skin:
+        if self.stale or max_displacement(x, z, self.x_ref, self.z_ref) > 0.5 * self.skin:
             self.build(x, z)
