@@ -42,16 +42,24 @@ class Bounds:
 
 @njit(cache=True)
 def fluid_watch(x, z, u, w, kind, n_star, n0, xmin, xmax, zmin, zmax,
-                grid_x0, grid_z0, d0, layer):
-    """One pass over fluid particles: (finite, v_max, outside, leaks, max n*/n0)."""
+                grid_x0, grid_z0, d0, layer, contained):
+    """One pass over fluid particles: (finite, v_max, outside, leaks, max n*/n0).
+
+    ``contained[k]`` receives the number of particles of kind k that are finite, inside the
+    tank and not inside a wall (fixed wall and dummy particles always count): the particle
+    count the conservation check follows step by step.
+    """
     finite = True
     v2max = 0.0
     outside = 0
     leaks = 0
     ratio = 0.0
     nx, nz = layer.shape
+    for k in range(contained.shape[0]):
+        contained[k] = 0
     for i in range(x.shape[0]):
         if kind[i] > KIND_SOLID:
+            contained[kind[i]] += 1
             continue
         xi, zi = x[i], z[i]
         v2 = u[i] * u[i] + w[i] * w[i]
@@ -59,12 +67,17 @@ def fluid_watch(x, z, u, w, kind, n_star, n0, xmin, xmax, zmin, zmax,
             finite = False
             continue
         v2max = max(v2max, v2)
+        escaped = False
         if xi < xmin or xi > xmax or zi < zmin or zi > zmax:
             outside += 1
+            escaped = True
         a = int(np.floor((xi - grid_x0) / d0))
         b = int(np.floor((zi - grid_z0) / d0))
         if 0 <= a < nx and 0 <= b < nz and layer[a, b] >= 2:
             leaks += 1
+            escaped = True
+        if not escaped:
+            contained[kind[i]] += 1
         ratio = max(ratio, n_star[i] / n0)
     return finite, np.sqrt(v2max), outside, leaks, ratio
 

@@ -42,6 +42,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--initial", help="start from the particles of this store instead of the scene's fill")
     run.add_argument("--threads", type=int, help="numba threads (default: NUMBA_NUM_THREADS)")
     run.add_argument("--quiet", action="store_true", help="no progress lines")
+    run.add_argument("--checkpoint", metavar="DIR",
+                     help="restart checkpoints go here (default: OUT.checkpoint beside the store); "
+                          "a matching checkpoint found there is resumed")
     run.add_argument("--status", help="also write the outcome (complete or failed: step, time, cause) as JSON here;"
                      " with it a blow-up exits 0, since the failure is the recorded result")
     build = sub.add_parser("build", help="write the initial particles of a scene to a store")
@@ -78,7 +81,8 @@ def main(argv: list[str] | None = None) -> int:
 
         initial = read_particles(args.initial) if args.initial else None
         try:
-            sim = run_to_store(scene, args.out, initial=initial, log=None if args.quiet else sys.stderr)
+            sim = run_to_store(scene, args.out, initial=initial, log=None if args.quiet else sys.stderr,
+                               checkpoint_dir=args.checkpoint)
         except BlowUp as err:
             if not args.status:
                 raise

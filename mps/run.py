@@ -7,6 +7,7 @@ Time steps follow eq. (4) and are shortened to land exactly on gauge and snapsho
 from __future__ import annotations
 
 import math
+import shutil
 import sys
 import time as wallclock
 from dataclasses import dataclass, field
@@ -16,6 +17,7 @@ import numpy as np
 import xarray as xr
 
 from mps import KIND_NAMES, KIND_SOLID
+from mps.checkpoint import Checkpoints, default_directory, describe, fingerprint
 from mps.checks import BlowUp, Bounds, default_max_speed, fluid_watch
 from mps.geometry import Particles, WallGrid, build_particles
 from mps.layouts import Layout
@@ -36,6 +38,8 @@ DIAGNOSTICS = {  # name: (units, long_name)
     "outside_tank": ("1", "fluid particles outside the tank"),
     "wall_leaks": ("1", "fluid particles inside a wall deeper than its first layer"),
     "pnd_ratio_max": ("1", "max n*/n0 over fluid particles"),
+    **{f"count_{name}": ("1", f"{name} particles inside the tank and outside walls (conservation)")
+       for name in KIND_NAMES},
 }
 
 
@@ -72,6 +76,7 @@ class Simulation:
     wall_time: float = 0.0
     recorder: GaugeRecorder | None = None
     stepper: Stepper | None = None
+    resumed_from: dict | None = None  # step and time of the checkpoint this run resumed from
 
 
 def setup(scene: dict, initial: Particles | None = None) -> Simulation:
@@ -113,8 +118,50 @@ def _events(scene: dict) -> tuple[np.ndarray, np.ndarray]:
     return gauge_times, snaps
 
 
-def run(sim: Simulation, log=sys.stderr) -> None:
-    """Advance ``sim`` to t_end, recording probes; raises :class:`BlowUp` on a tripped watch."""
+class _Progress:
+    """Progress of a run: a tqdm bar (simulated time, steps/s, ETA) on a terminal, plain lines
+    every ``interval`` wall seconds otherwise (log files, Snakemake)."""
+
+    def __init__(self, log, name: str, t_end: float, interval: float, time0: float, step0: int):
+        self.log, self.name, self.t_end, self.interval = log, name, t_end, interval
+        self.time0, self.step0 = time0, step0
+        self.start = self.last = wallclock.perf_counter()
+        self.bar = None
+        if log is not None and getattr(log, "isatty", lambda: False)():
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=round(t_end, 9), initial=round(time0, 9), desc=name, file=log,
+                            unit="s", unit_scale=False, dynamic_ncols=True,
+                            bar_format="{desc}: t = {n:.3f}/{total:.3f} s |{bar}| {postfix} [{elapsed}<{remaining}]")
+
+    def update(self, s: State, dt: float) -> None:
+        if self.log is None:
+            return
+        now = wallclock.perf_counter()
+        rate = (s.step - self.step0) / max(now - self.start, 1e-12)
+        if self.bar is not None:
+            self.bar.set_postfix_str(f"step {s.step}, {rate:.1f} steps/s", refresh=False)
+            self.bar.update(dt)
+        elif now - self.last >= self.interval:
+            done = s.time - self.time0
+            eta = (self.t_end - s.time) / max(done, 1e-12) * (now - self.start)
+            print(f"[mps] {self.name}: t = {s.time:.3f} / {self.t_end:.3f} s, step {s.step}, "
+                  f"{rate:.1f} steps/s, ETA {eta:.0f} s", file=self.log, flush=True)
+            self.last = now
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def run(sim: Simulation, log=sys.stderr, checkpoints: Checkpoints | None = None) -> None:
+    """Advance ``sim`` to t_end, recording probes; raises :class:`BlowUp` on a tripped watch.
+
+    With ``checkpoints`` the run resumes from the latest matching checkpoint, if any, and
+    writes one every ``output.checkpoint_interval_s`` of simulated time (at the first gauge or
+    snapshot time at or after each multiple, so the step sequence is the same with or without
+    checkpoints).
+    """
     scene, prm, s = sim.scene, sim.params, sim.state
     t_end = scene["t_end"]
     gauge_times, snap_times = _events(scene)
@@ -122,7 +169,15 @@ def run(sim: Simulation, log=sys.stderr) -> None:
     sim.recorder = recorder
     stepper = Stepper(s, prm, sim.bounds.box)
     sim.stepper = stepper
-    stepper.prime(s)
+    resume = checkpoints.latest() if checkpoints is not None else None
+    if resume is not None:
+        checkpoints.restore(resume, sim, stepper)
+        sim.resumed_from = {"step": s.step, "time": s.time}
+        if log is not None:
+            print(f"[mps] {scene['name']}: resuming from checkpoint {describe(resume)} ({resume})",
+                  file=log, flush=True)
+    else:
+        stepper.prime(s)
     # round so that a gauge time and a snapshot time that differ by rounding are one event
     events = np.unique(np.round(np.concatenate([gauge_times, snap_times, [t_end]]), 9))
     events = events[events <= t_end + 1e-12]
@@ -131,6 +186,8 @@ def run(sim: Simulation, log=sys.stderr) -> None:
     eps = 1e-9
     xmin, xmax, zmin, zmax = sim.bounds.box
     layer = sim.grid.layer
+    interval = scene["output"]["checkpoint_interval_s"] if checkpoints is not None else 0.0
+    next_checkpoint = interval * (math.floor(s.time / interval + eps) + 1) if interval > 0 else math.inf
 
     def record(t):
         key = round(t, 9)
@@ -140,49 +197,54 @@ def run(sim: Simulation, log=sys.stderr) -> None:
             _snapshot(sim)
 
     start = wallclock.perf_counter()
-    last_log = start
-    k_event = 0
-    if events[0] <= eps:
+    wall_before = sim.wall_time
+    progress = _Progress(log, scene["name"], t_end, scene["output"]["progress_interval_s"], s.time, s.step)
+    k_event = int(np.searchsorted(events, s.time + eps))  # events still ahead
+    if resume is None and events[0] <= eps:
         record(0.0)
         k_event = 1
+    contained = np.zeros(len(KIND_NAMES), dtype=np.int64)
     finite, v_max, *_ = fluid_watch(s.x, s.z, s.u, s.w, s.kind, s.n_star, prm.n0, xmin, xmax, zmin, zmax,
-                                    sim.grid.x0, sim.grid.z0, prm.d0, layer)
-    while k_event < len(events):
-        t_event = events[k_event]
-        dt = courant_dt(v_max, prm)
-        remaining = t_event - s.time
-        if dt >= remaining - eps:
-            dt = remaining
-        elif 1.5 * dt > remaining:  # no sliver of a step before an output time
-            dt = 0.5 * remaining
-        info = stepper.step(s, dt)
-        finite, v_max, outside, leaks, ratio = fluid_watch(
-            s.x, s.z, s.u, s.w, s.kind, s.n_star, prm.n0, xmin, xmax, zmin, zmax,
-            sim.grid.x0, sim.grid.z0, prm.d0, layer)
-        d = sim.diagnostics
-        d["time"].append(s.time)
-        d["dt"].append(dt)
-        d["v_max"].append(v_max)
-        d["iterations"].append(info.iterations)
-        d["residual"].append(info.residual)
-        d["rows"].append(info.rows)
-        d["n_surface"].append(int(np.count_nonzero(s.is_surface)))
-        d["outside_tank"].append(outside)
-        d["wall_leaks"].append(leaks)
-        d["pnd_ratio_max"].append(ratio)
-        _watch(s, sim.bounds, info, finite, v_max, outside, leaks, ratio, prm)
-        if abs(s.time - t_event) <= eps:
-            s.time = float(t_event)
-            record(s.time)
-            k_event += 1
-        now = wallclock.perf_counter()
-        if log is not None and now - last_log >= scene["output"]["progress_interval_s"]:
-            rate = s.step / (now - start)
-            eta = (t_end - s.time) / max(s.time, 1e-12) * (now - start)
-            print(f"[mps] {scene['name']}: t = {s.time:.3f} / {t_end:.3f} s, step {s.step}, "
-                  f"{rate:.1f} steps/s, ETA {eta:.0f} s", file=log, flush=True)
-            last_log = now
-    sim.wall_time = wallclock.perf_counter() - start
+                                    sim.grid.x0, sim.grid.z0, prm.d0, layer, contained)
+    try:
+        while k_event < len(events):
+            t_event = events[k_event]
+            dt = courant_dt(v_max, prm)
+            remaining = t_event - s.time
+            if dt >= remaining - eps:
+                dt = remaining
+            elif 1.5 * dt > remaining:  # no sliver of a step before an output time
+                dt = 0.5 * remaining
+            info = stepper.step(s, dt)
+            finite, v_max, outside, leaks, ratio = fluid_watch(
+                s.x, s.z, s.u, s.w, s.kind, s.n_star, prm.n0, xmin, xmax, zmin, zmax,
+                sim.grid.x0, sim.grid.z0, prm.d0, layer, contained)
+            d = sim.diagnostics
+            d["time"].append(s.time)
+            d["dt"].append(dt)
+            d["v_max"].append(v_max)
+            d["iterations"].append(info.iterations)
+            d["residual"].append(info.residual)
+            d["rows"].append(info.rows)
+            d["n_surface"].append(int(np.count_nonzero(s.is_surface)))
+            d["outside_tank"].append(outside)
+            d["wall_leaks"].append(leaks)
+            d["pnd_ratio_max"].append(ratio)
+            for k, name in enumerate(KIND_NAMES):
+                d[f"count_{name}"].append(int(contained[k]))
+            _watch(s, sim.bounds, info, finite, v_max, outside, leaks, ratio, prm)
+            if abs(s.time - t_event) <= eps:
+                s.time = float(t_event)
+                record(s.time)
+                k_event += 1
+                if s.time >= next_checkpoint - eps and k_event < len(events):
+                    sim.wall_time = wall_before + wallclock.perf_counter() - start
+                    checkpoints.save(sim, stepper, datasets(sim), root_attributes(sim))
+                    next_checkpoint = interval * (math.floor(s.time / interval + eps) + 1)
+            progress.update(s, dt)
+    finally:
+        progress.close()
+        sim.wall_time = wall_before + wallclock.perf_counter() - start
 
 
 def _watch(s: State, b: Bounds, info, finite, v_max, outside, leaks, ratio, prm: Params) -> None:
@@ -266,6 +328,7 @@ def root_attributes(sim: Simulation) -> dict:
         "lambda0": prm.lambda0,
         "d0_m": prm.d0,
         "solver": prm.solver,
+        "resumed_from": sim.resumed_from,
         "stage_ms_per_step": {k: round(1e3 * v / max(sim.state.step, 1), 4)
                               for k, v in (sim.stepper.stage_seconds.items() if sim.stepper else [])},
     }
@@ -275,24 +338,47 @@ def failed_path(out: Path) -> Path:
     return out.with_name(out.name.removesuffix(".zarr") + ".failed.zarr")
 
 
-def run_to_store(scene: dict, out: str | Path, initial: Particles | None = None, log=sys.stderr) -> Simulation:
-    """Run a scene and write its store; on a blow-up write ``*.failed.zarr`` and re-raise."""
+def _remove_stale_temporaries(out: Path) -> None:
+    """Temporary siblings left by a process killed while writing ``out`` (mps.store)."""
+    if out.parent.is_dir():
+        for tmp in out.parent.glob(f".{out.name}.tmp-*"):
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def run_to_store(scene: dict, out: str | Path, initial: Particles | None = None, log=sys.stderr,
+                 checkpoint_dir: str | Path | None = None) -> Simulation:
+    """Run a scene and write its store; on a blow-up write ``*.failed.zarr`` and re-raise.
+
+    Checkpoints (``output.checkpoint_interval_s`` > 0) go to ``checkpoint_dir`` (default
+    ``OUT.checkpoint/``); a matching checkpoint there is resumed. They are removed once the
+    run has ended, complete or failed.
+    """
     out = Path(out)
     sim = setup(scene, initial)
+    _remove_stale_temporaries(out)
+    _remove_stale_temporaries(failed_path(out))
+    checkpoints = None
+    if scene["output"]["checkpoint_interval_s"] > 0:
+        directory = Path(checkpoint_dir) if checkpoint_dir is not None else default_directory(out)
+        checkpoints = Checkpoints(directory, fingerprint(scene_json(scene), sim.state), log=log)
     if log is not None:
         c = sim.counts
         print(f"[mps] {scene['name']}: {sum(c.values())} particles ({', '.join(f'{v} {k}' for k, v in c.items())}),"
               f" scheme {sim.params.scheme.name}, solver {sim.params.solver}", file=log, flush=True)
     try:
-        run(sim, log=log)
+        run(sim, log=log, checkpoints=checkpoints)
     except BlowUp as err:
         _snapshot(sim)  # the last state, for diagnosis only: never complete
         attrs = root_attributes(sim)
         attrs.update(status="failed", failure={"step": err.step, "time": err.time, "cause": err.cause,
                                                "detail": err.detail})
         write_store(failed_path(out), datasets(sim), attrs, complete=False)
+        if checkpoints is not None:
+            checkpoints.clear()
         raise
     attrs = root_attributes(sim)
     attrs["status"] = "complete"
     write_store(out, datasets(sim), attrs, complete=True)
+    if checkpoints is not None:
+        checkpoints.clear()
     return sim

@@ -41,6 +41,23 @@ def simulate(name: str, overrides: list[str] | None = None):
     return sim
 
 
+def assert_conserved(diagnostics, counts: dict[str, int]) -> None:
+    """Issue #6 containment: at every step each kind keeps its initial count inside the tank
+    and outside walls, and no particle is outside the tank or inside a wall.
+
+    ``diagnostics``: ``sim.diagnostics`` (lists) or a store's diagnostics group; ``counts``:
+    the particle counts by kind of the run (``sim.counts``, root attr ``particle_counts``).
+    """
+    steps = len(np.asarray(diagnostics["dt"]))
+    assert steps > 0
+    for kind, n in counts.items():
+        series = np.asarray(diagnostics[f"count_{kind}"])
+        assert len(series) == steps
+        assert np.all(series == n), f"{kind}: count left {n} at some step (min {series.min()})"
+    assert int(np.max(np.asarray(diagnostics["outside_tank"]))) == 0, "a particle left the tank"
+    assert int(np.max(np.asarray(diagnostics["wall_leaks"]))) == 0, "a particle crossed a wall"
+
+
 @pytest.fixture(scope="session")
 def run_scene():
     """The :func:`simulate` helper as a fixture."""

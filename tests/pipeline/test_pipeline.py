@@ -198,3 +198,62 @@ def test_config_schema_rejects_unknown_keys(quick):
     res = subprocess.run([SNAKEMAKE, "-n", "--configfile", "config/bad.yaml"], cwd=quick, env=env,
                          capture_output=True, text=True, timeout=300)
     assert res.returncode != 0 and "colour" in res.stdout + res.stderr
+
+
+# --------------------------------------------------------------------------------------------- restarts
+
+
+def _processes_running(cwd: Path) -> list[int]:
+    """pids of `python -m mps run` processes working in ``cwd``."""
+    pids = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            cmd = (proc / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+            here = os.readlink(proc / "cwd")
+        except OSError:
+            continue
+        if "-m mps run" in cmd and Path(here) == cwd:
+            pids.append(int(proc.name))
+    return pids
+
+
+def test_killed_job_resumes_from_its_checkpoint(quick, tmp_path):
+    """SIGKILL the multiphase run inside snakemake once it has a checkpoint: the job fails, no
+    complete store is left, and rerunning snakemake resumes from the checkpoint and ends with
+    the same arrays as the uninterrupted quick pipeline."""
+    import signal
+
+    work = tmp_path / "killed"
+    work.mkdir()
+    copy_checkout(work)
+    target = "results/multiphase/run"
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    proc = subprocess.Popen([SNAKEMAKE, "-c1", target, *QUICK], cwd=work, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    checkpoints = work / "results/checkpoints/multiphase"
+    deadline = time.monotonic() + 600
+    while time.monotonic() < deadline and proc.poll() is None:
+        if checkpoints.is_dir() and any(p.name.startswith("step-") and is_complete(p) for p in checkpoints.iterdir()):
+            break
+        time.sleep(0.1)
+    pids = _processes_running(work)
+    assert pids, "the multiphase run was not running"
+    for pid in pids:
+        os.kill(pid, signal.SIGKILL)
+    out, _ = proc.communicate(timeout=300)
+    assert proc.returncode != 0, out
+    store = work / target / "run.zarr"
+    assert not is_complete(store), "a killed job left a store that looks complete"
+    res = _snakemake(work, "-c1", target)
+    assert res.returncode == 0, (res.stdout + res.stderr)[-3000:]
+    log = (work / "results/logs/run_multiphase.log").read_text()
+    assert "resuming from checkpoint" in log, log[-2000:]
+    assert root_attrs(store)["resumed_from"]["time"] > 0
+    reference = quick / target / "run.zarr"
+    for group in ("gauges", "snapshots", "diagnostics"):
+        a, b = open_group(reference, group), open_group(store, group)
+        for name in a.variables:
+            assert np.array_equal(a[name].values, b[name].values, equal_nan=a[name].dtype.kind == "f"), name
+    assert not checkpoints.exists(), "checkpoints outlive the complete run"

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from tests.conftest import REFERENCE, G, simulate
+from tests.conftest import REFERENCE, G, assert_conserved, simulate
 
 L = 0.146
 T_CHECK = [1.0, 1.5, 2.0, 2.5]
@@ -56,7 +56,7 @@ def test_dam_break_surge_front_martin_moyce_1952(fronts, d0):
     assert abs(dz[0.5]) <= 0.10
     for Tq in T_CHECK:
         assert -0.10 <= dz[Tq] <= 0.45, f"T = {Tq}: dZ = {dz[Tq]:+.3f} outside [-0.10, +0.45]"
-    assert np.all(np.asarray(sim.diagnostics["outside_tank"]) == 0)
+    assert_conserved(sim.diagnostics, sim.counts)
 
 
 @pytest.mark.slow

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from mps import KIND_LIQUID
-from tests.conftest import G, simulate
+from tests.conftest import G, assert_conserved, simulate
 
 DEPTH = 0.2  # still-water level of the scene [m]
 RHO = 1000.0
@@ -38,8 +38,7 @@ def test_hydrostatic_bottom_pressure_rho_g_h():
     assert mean == pytest.approx(1.0, abs=0.05)
     assert noise < 0.5  # loose sanity bound: the standard scheme's noise is ~0.1
     # no particle leaves the tank or leaks through the floor
-    assert np.all(np.asarray(sim.diagnostics["outside_tank"]) == 0)
-    assert np.all(np.asarray(sim.diagnostics["wall_leaks"]) == 0)
+    assert_conserved(sim.diagnostics, sim.counts)
     # reported, not asserted: the largest spurious speed at rest over the last second (measured
     # 0.25-0.40 m/s, surface particles of the standard scheme; sqrt(g h) = 1.40 m/s)
     v = np.asarray(sim.diagnostics["v_max"])[np.asarray(sim.diagnostics["time"]) >= 1.0]

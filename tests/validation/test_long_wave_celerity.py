@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.conftest import G, simulate
+from tests.conftest import G, assert_conserved, simulate
 
 H = 0.2
 
@@ -56,5 +56,5 @@ def test_long_wave_celerity_sqrt_g_h_plus_a():
           f"t = {t2:.3f} s (x = {x2} m, a = {a2 * 1e3:.1f} mm, hump {hump2}); crest speed {speed:.3f} m/s, "
           f"sqrt(g (h + a)) = {c:.3f} m/s, ratio {speed / c:.3f}")
     assert 0.005 < a < 0.05  # a long wave of the intended size was made
-    assert np.all(np.asarray(sim.diagnostics["outside_tank"]) == 0)
+    assert_conserved(sim.diagnostics, sim.counts)
     assert speed / c == pytest.approx(1.0, abs=0.05)

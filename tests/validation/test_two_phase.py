@@ -14,6 +14,7 @@ from mps import KIND_LIQUID, KIND_SOLID
 from mps.run import run_to_store
 from mps.scene import load_scene
 from mps.store import open_group, root_attrs
+from tests.conftest import assert_conserved
 
 G = 9.81
 
@@ -56,8 +57,7 @@ def test_two_layer_hydrostatic_layered_rho_g_dz(tmp_path):
         r = np.asarray(r)
         print(f"{name} sediment row: mean {r.mean():.3f} of layered rho g dz, noise std/mean {r.std() / r.mean():.3f}")
         assert abs(r.mean() - 1.0) < 0.05, name
-    diag = open_group(store, "diagnostics")
-    assert int(diag.outside_tank.max()) == 0 and int(diag.wall_leaks.max()) == 0
+    assert_conserved(open_group(store, "diagnostics"), root_attrs(store)["particle_counts"])
 
 
 def test_equal_densities_reproduce_single_phase_dam_break(tmp_path):
@@ -73,6 +73,8 @@ def test_equal_densities_reproduce_single_phase_dam_break(tmp_path):
     front_two = open_group(two, "gauges").x_front.values
     assert len(front_one) == len(front_two) == 41
     assert np.nanmax(np.abs(front_one - front_two)) <= 0.008
+    for store in (one, two):
+        assert_conserved(open_group(store, "diagnostics"), root_attrs(store)["particle_counts"])
 
 
 @pytest.mark.slow
@@ -90,8 +92,7 @@ def test_landslide_ci_resolution_runs_to_3s_without_tripping_a_watch(tmp_path):
     assert int((kind == KIND_LIQUID).sum()) == counts["liquid"] > 0
     diag = open_group(store, "diagnostics")
     assert float(diag.time.values[-1]) == pytest.approx(3.0)
-    assert int(diag.outside_tank.max()) == 0
-    assert int(diag.wall_leaks.max()) == 0
+    assert_conserved(diag, counts)
     gauges = open_group(store, "gauges")
     eta = gauges.eta.values
     assert np.all(np.isfinite(eta)), "a gauge went dry or lost the surface"

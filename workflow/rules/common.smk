@@ -28,6 +28,9 @@ EXTRACT_DIR = "results/extract"
 SETUP_DIR = "results/single/{variant}/setup"
 SINGLE_DIR = "results/single/{variant}/run"
 LOGS = "results/logs"
+# restart checkpoints of the long runs: outside the directory() outputs, which snakemake
+# removes when a job fails, so that a rerun resumes an interrupted run (mps.checkpoint)
+CHECKPOINTS = "results/checkpoints"
 
 
 def canonical(name, *keys):

@@ -20,6 +20,6 @@ rule run_multiphase:
     shell:
         "echo multiphase: {params.section:q} > {log}; "
         "NUMBA_NUM_THREADS={threads} python -m mps run {input.scene:q} --out {output:q}/run.zarr "
-        "{params.sets} --threads {threads} 2>> {log} "
+        "{params.sets} --threads {threads} --checkpoint {CHECKPOINTS}/multiphase 2>> {log} "
         "|| {{ rc=$?; mkdir -p results/failed; rm -rf results/failed/multiphase.failed.zarr; "
         "mv {output:q}/run.failed.zarr results/failed/multiphase.failed.zarr 2> /dev/null; exit $rc; }}"

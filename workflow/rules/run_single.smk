@@ -20,6 +20,7 @@ rule run_single:
     shell:
         "echo single: {params.section:q} > {log}; "
         "NUMBA_NUM_THREADS={threads} python -m mps run {input.setup:q}/scene.yaml "
-        "--initial {input.setup:q}/particles.zarr --out {output:q}/run.zarr --threads {threads} 2>> {log} "
+        "--initial {input.setup:q}/particles.zarr --out {output:q}/run.zarr --threads {threads} "
+        "--checkpoint {CHECKPOINTS}/{wildcards.variant} 2>> {log} "
         "|| {{ rc=$?; mkdir -p results/failed; rm -rf results/failed/{wildcards.variant}.failed.zarr; "
         "mv {output:q}/run.failed.zarr results/failed/{wildcards.variant}.failed.zarr 2> /dev/null; exit $rc; }}"
