@@ -114,11 +114,6 @@ class NeighborList:
         self.builds += 1
         self.stale = False
 
-    def invalidate(self) -> None:
-        """Force a rebuild at the next :meth:`ensure_valid` (restart points: a resumed run and an
-        uninterrupted one must then hold the same list, entry for entry)."""
-        self.stale = True
-
     def ensure_valid(self, x: np.ndarray, z: np.ndarray) -> None:
         """Rebuild if any particle moved more than skin/2 since the last build."""
         if self.stale or max_displacement(x, z, self.x_ref, self.z_ref) > 0.5 * self.skin:
