@@ -1,7 +1,7 @@
 # The landslide-wave pipeline (docs/pipeline.md): the two-phase landslide run, the inflow
 # column extracted from it, the two single-phase variants, and the comparison with the paper.
 # Separate targets, not part of `all` (docs/studies.md): speed_accuracy, stability.
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
 
 min_version("9.0")
 
@@ -9,10 +9,14 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
-validate(config, "workflow/schemas/config.schema.yaml")
-
-
+# the config against workflow/schemas/config.schema.yaml (one line naming the key), defaults filled
+include: "workflow/rules/validate.smk"
 include: "workflow/rules/common.smk"
+
+
+check_config_scenes()  # every scene a run job would get, resolved before any job
+
+
 include: "workflow/rules/run_multiphase.smk"
 include: "workflow/rules/extract.smk"
 include: "workflow/rules/setup_single.smk"

@@ -58,7 +58,8 @@ speed_accuracy:
   dam_break:
     run:
       scene: config/scenes/dam_break.yaml
-      set: {t_end: 0.25} # T = t sqrt(2 g / L) = 2.5 at t = 0.216 s
+      # T = t sqrt(2 g / L) = 2.5 at t = 0.216 s; snapshot times must not pass t_end
+      set: {t_end: 0.25, output.snapshot_times_s: [0.0, 0.1, 0.2]}
     grid:
       schemes: [paper, stabilized]
       d0: [0.008, 0.006, 0.004, 0.003]
@@ -102,7 +103,8 @@ stability:
       snapshot_interval_s: 0.02
     dam_break:
       scene: config/scenes/dam_break.yaml
-      set: {t_end: 0.4} # past the impact on the far wall (t ~ 0.26 s); the scene's snapshots every 0.1 s
+      set: {t_end: 0.4} # past the impact on the far wall (t ~ 0.26 s)
+      snapshot_interval_s: 0.1 # the scene's snapshots (every 0.1 s) up to t_end
   hydrostatic:
     water_top_m: 0.2 # still water level of the tank
     measure_last_s: 1.0 # pressure noise and false surface over the last second

@@ -1,10 +1,12 @@
 # Quick pipeline (tests/pipeline/test_pipeline.py): `snakemake -c2 --configfile config/quick.yaml`.
 # Merged over config/config.yaml. Coarse particles (d0 = 0.025 m) and t_end = 2.8 s, long
-# enough for the main crests to pass the 3 m gauge; the 1.7 s snapshot of extract is kept.
+# enough for the main crests to pass the 3 m gauge; the 1.7 s snapshot of extract is kept
+# (snapshot times after t_end are rejected, so the scene's list is cut at 2.8 s here).
 multiphase:
   set:
     d0: 0.025
     t_end: 2.8
+    output.snapshot_times_s: [0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 1.7, 2.0, 2.5]
 compare:
   plot:
     t_range_s: [0.0, 2.8]
@@ -18,7 +20,7 @@ speed_accuracy:
       d0: [0.01, 0.008]
   landslide:
     run:
-      set: {t_end: 2.8}
+      set: {t_end: 2.8, output.snapshot_times_s: [0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 1.7, 2.0, 2.5]}
     grid:
       schemes: [paper, stabilized]
       d0: [0.04, 0.03]

@@ -24,6 +24,15 @@ def _set_threads(threads: int | None) -> None:
     numba.set_num_threads(threads)
 
 
+def _check_out(out: str) -> None:
+    """``--out`` must be a store path that can be written (checked before any compute)."""
+    path = Path(out)
+    if path.suffix != ".zarr":
+        raise ValueError(f"--out {out!r}: must be a directory ending in .zarr")
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"--out {out!r}: exists and is not a directory (a store)")
+
+
 def _write_status(path: str, record: dict) -> None:
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(path).with_suffix(".tmp")
@@ -59,6 +68,8 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         scene = load_scene(args.scene, args.overrides)
+        if getattr(args, "out", None):
+            _check_out(args.out)
         if args.command == "build":
             from mps.geometry import build_particles
             from mps.model import re_max_of_scene
@@ -93,8 +104,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"[mps] {scene['name']}: done, {sim.state.step} steps in {sim.wall_time:.1f} s "
               f"({1e3 * sim.wall_time / max(sim.state.step, 1):.1f} ms/step) -> {args.out}", file=sys.stderr)
         return 0
-    except (SceneError, StoreError, ValueError, FileNotFoundError) as err:
-        print(f"mps: error: {err}", file=sys.stderr)
+    except (SceneError, StoreError, ValueError, OSError) as err:  # bad input: one line, no traceback
+        print("mps: error: " + " ".join(str(err).split("\n")), file=sys.stderr)
         return 2
     except BlowUp as err:
         print(f"mps: {err}; last state in {failed_path(Path(args.out))}", file=sys.stderr)

@@ -115,8 +115,11 @@ def lattice_fill(layout: Layout, fluid: list[dict], d0: float, n_layers: int) ->
     kind[is_wall & ~touch] = KIND_DUMMY
 
     free = wet & (kind < 0)
-    for region in fluid:
+    for i, region in enumerate(fluid):
         mask = free & _region_mask(region, sx, sz, layout)
+        if not mask.any():
+            raise ValueError(f"scene key fluid.{i} = {region}: holds no free lattice site of the tank (every site "
+                             "of it is taken by an earlier region or lies outside the wet region); remove or move it")
         kind[mask] = KIND_LIQUID if region["phase"] == "liquid" else KIND_SOLID
         free &= ~mask
 

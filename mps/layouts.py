@@ -46,6 +46,21 @@ class Layout:
     def z_wall_top(self) -> float:
         return float(self.wall[:, 1].max())
 
+    @property
+    def x_range(self) -> tuple[float, float]:
+        """x extent of the wet region (between the end walls)."""
+        return float(self.wet[:, 0].min()), float(self.wet[:, 0].max())
+
+    def outside_wet(self, x: float, z: float, tol: float) -> bool:
+        """True if (x, z) lies outside the closed wet region by more than ``tol`` (in a wall)."""
+        from mps.geometry import distance_to_polyline, points_in_polygon
+
+        px, pz = np.array([x], dtype=float), np.array([z], dtype=float)
+        if points_in_polygon(px, pz, self.wet)[0]:
+            return False
+        ring = np.vstack([self.wet, self.wet[:1]])
+        return bool(distance_to_polyline(px, pz, ring)[0] > tol)
+
 
 def box(width_m: float, height_m: float) -> Layout:
     """Rectangular tank, floor at z = 0 from x = 0 to x = width_m, walls height_m high."""
@@ -81,6 +96,9 @@ def sloped_beach(
 
 
 LAYOUTS = {"box": box, "sloped_beach": sloped_beach}
+
+# lengths of each layout the lattice must resolve (scene validation: at least MIN_SPAN_D0 d0 each)
+RESOLVED_LENGTHS = {"box": ("width_m", "height_m"), "sloped_beach": ("depth_m", "flat_length_m", "shore_extent_m")}
 
 
 def build_layout(spec: dict) -> Layout:

@@ -9,7 +9,9 @@ be repeated from its output alone.
 from __future__ import annotations
 
 import copy
+import difflib
 import json
+import math
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -30,6 +32,13 @@ def _schema() -> dict:
 SCHEMA = _schema()
 
 
+def _yaml_problem(err: yaml.YAMLError) -> str:
+    """A YAML error on one line: the problem and where (PyYAML's own text spans several lines)."""
+    mark = getattr(err, "problem_mark", None)
+    problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+    return f"{problem} at line {mark.line + 1}, column {mark.column + 1}" if mark else problem
+
+
 def parse_override(item: str) -> tuple[list[str], Any]:
     """``'a.b=1.5'`` -> (['a', 'b'], 1.5); the value is parsed as YAML (numbers, lists, null)."""
     if "=" not in item:
@@ -41,7 +50,7 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     try:
         value = yaml.safe_load(raw)
     except yaml.YAMLError as err:
-        raise SceneError(f"--set {key}: cannot parse value {raw!r}: {err}") from None
+        raise SceneError(f"--set {key}: cannot parse value {raw!r} as YAML: {_yaml_problem(err)}") from None
     return key.split("."), value
 
 
@@ -98,30 +107,85 @@ def _fill_defaults(instance: Any, schema: dict) -> None:
             _fill_defaults(instance[key], sub)
 
 
-def _format_error(err: jsonschema.ValidationError) -> str:
+def _dump(value: Any, limit: int = 80) -> str:
+    """A value as short one-line JSON (repr for what JSON cannot hold: dates, bytes)."""
+    text = json.dumps(value, default=repr)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def format_error(err: jsonschema.ValidationError, what: str = "scene") -> str:
+    """One line naming the key, the value and what is allowed (``what``: scene or config)."""
     where = ".".join(str(p) for p in err.absolute_path) or "(top level)"
-    if err.validator == "additionalProperties":
-        return f"scene: unknown key under {where}: {err.message}"
+    prefix = "" if where == "(top level)" else f"{where}."
+    if err.validator == "additionalProperties" and isinstance(err.instance, dict):
+        allowed = list(err.schema.get("properties", {}))
+        unknown = sorted(str(k) for k in err.instance if k not in allowed)
+        hints = [f"{prefix + k!r} (did you mean {prefix + close[0]!r}?)"
+                 if (close := difflib.get_close_matches(k, allowed, 1)) else repr(prefix + k) for k in unknown]
+        return (f"{what}: unknown key {', '.join(hints)} under {where}; "
+                f"allowed keys: {', '.join(allowed)}")
+    if err.validator == "required":
+        missing = [k for k in err.validator_value if k not in err.instance]
+        return f"{what}: missing key {', '.join(prefix + k for k in missing)} (required under {where}: " \
+               f"{', '.join(err.validator_value)})"
     if err.validator in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
         bound = {"minimum": ">=", "maximum": "<=", "exclusiveMinimum": ">", "exclusiveMaximum": "<"}
-        return f"scene key {where} = {err.instance!r}: must be {bound[err.validator]} {err.validator_value}"
-    if err.validator == "oneOf" and err.context:
-        best = min(err.context, key=lambda e: len(list(e.absolute_path)))
-        return f"scene key {where}: {best.message}"
-    return f"scene key {where} = {json.dumps(err.instance)[:80]}: {err.message}"
+        return f"{what} key {where} = {err.instance!r}: must be {bound[err.validator]} {err.validator_value}"
+    if err.validator == "oneOf":
+        return _format_one_of(err, where, what)
+    return f"{what} key {where} = {_dump(err.instance)}: {err.message}"
+
+
+def _format_one_of(err: jsonschema.ValidationError, where: str, what: str) -> str:
+    """The two unions of the schema: ``layout`` (tagged by ``type``) and a fluid region (one shape)."""
+    branches = err.validator_value
+    tags = [b.get("properties", {}).get("type", {}).get("const") for b in branches]
+    inst = err.instance
+    if all(tags):  # tagged union: report the errors of the branch the instance names
+        tag = inst.get("type") if isinstance(inst, dict) else None
+        if tag not in tags:
+            if not isinstance(inst, dict):
+                return f"{what} key {where} = {_dump(inst)}: must be a mapping with type one of {tags}"
+            return f"{what} key {where}.type = {_dump(tag)}: must be one of {tags}"
+        branch = branches[tags.index(tag)]
+        subs = list(jsonschema.Draft202012Validator(branch).iter_errors(inst))
+        if not subs:
+            return f"{what} key {where} = {_dump(inst)}: {err.message}"
+        sub = min(subs, key=lambda e: [str(p) for p in e.path])
+        sub.path.extendleft(reversed(list(err.absolute_path)))
+        return format_error(sub, what)
+    shapes = [b["required"][0] for b in branches if b.get("required")]
+    if shapes and isinstance(inst, dict):
+        given = [k for k in shapes if k in inst]
+        return (f"{what} key {where}: has {'no shape' if not given else ', '.join(given)}; "
+                f"a region needs exactly one of {', '.join(shapes)}")
+    return f"{what} key {where} = {_dump(inst)}: must match exactly one of {_dump(branches, 200)}"
+
+
+def _check_finite(node: Any, path: str = "") -> None:
+    """NaN and infinity pass every JSON Schema bound (comparisons with NaN are false)."""
+    if isinstance(node, dict):
+        for key, value in node.items():
+            _check_finite(value, f"{path}.{key}" if path else str(key))
+    elif isinstance(node, list):
+        for i, value in enumerate(node):
+            _check_finite(value, f"{path}.{i}" if path else str(i))
+    elif isinstance(node, float) and not math.isfinite(node):
+        raise SceneError(f"scene key {path or '(top level)'} = {node}: must be a finite number")
 
 
 def validate_scene(scene: dict) -> dict:
     """Validate ``scene`` and return a resolved copy with defaults filled in."""
+    _check_finite(scene)
     validator = jsonschema.Draft202012Validator(SCHEMA)
-    errors = sorted(validator.iter_errors(scene), key=lambda e: list(e.absolute_path))
+    errors = sorted(validator.iter_errors(scene), key=lambda e: [str(p) for p in e.absolute_path])
     if errors:
-        raise SceneError(_format_error(errors[0]))
+        raise SceneError(format_error(errors[0]))
     resolved = copy.deepcopy(scene)
     _fill_defaults(resolved, SCHEMA)
     errors = list(validator.iter_errors(resolved))
     if errors:  # a default can never be invalid, but say so clearly if it is
-        raise SceneError(_format_error(errors[0]))
+        raise SceneError(format_error(errors[0]))
     _check_semantics(resolved)
     return resolved
 
@@ -155,6 +219,81 @@ def _check_semantics(scene: dict) -> None:
             lo, hi = region["rectangle"]["z_m"]
             if not lo < hi:
                 raise SceneError(f"scene key fluid.{i}.rectangle.z_m = {[lo, hi]}: must be increasing")
+    t_end = scene["t_end"]
+    late = sorted({t for t in scene["output"]["snapshot_times_s"] if t > t_end + 1e-9})
+    if late:
+        raise SceneError(
+            f"scene key output.snapshot_times_s: {_dump(late)} after t_end = {t_end}; every snapshot time must "
+            f"be in [0, t_end] (with --set t_end, also --set output.snapshot_times_s=[...])")
+    _check_geometry(scene)
+
+
+MIN_SPAN_D0 = 4  # every length of the geometry spans at least this many particles
+
+
+def _check_geometry(scene: dict) -> None:
+    """Checks that need the tank (layout): d0 against its lengths, fluid regions and gauges inside it."""
+    from mps.layouts import RESOLVED_LENGTHS, build_layout
+
+    spec = scene["layout"]
+    try:
+        layout = build_layout(spec)
+    except ValueError as err:  # a layout's own consistency rule (sloped_beach: wall_top_m above the slope)
+        raise SceneError(f"scene key {err}") from None
+    d0 = scene["d0"]
+    tol = 1e-6 * d0
+    x_lo, x_hi = layout.x_range
+    z_bottom = layout.z_bottom
+    spans = [(f"layout.{k}", spec[k], spec[k]) for k in RESOLVED_LENGTHS[spec["type"]]]
+    for i, region in enumerate(scene["fluid"]):
+        key = f"fluid.{i}"
+        if "rectangle" in region:
+            (x0, x1), (z0, z1) = region["rectangle"]["x_m"], region["rectangle"]["z_m"]
+            for x, z in ((x0, z0), (x1, z0), (x0, z1), (x1, z1)):
+                if layout.outside_wet(x, z, tol):
+                    raise SceneError(
+                        f"scene key {key}.rectangle = x_m {[x0, x1]}, z_m {[z0, z1]}: its corner ({x}, {z}) lies "
+                        f"inside a wall; a region must lie in the tank (x in [{x_lo:g}, {x_hi:g}], above the bed)")
+            for vx, vz in layout.wall:
+                if x0 + tol < vx < x1 - tol and z0 + tol < vz < z1 - tol:
+                    raise SceneError(
+                        f"scene key {key}.rectangle = x_m {[x0, x1]}, z_m {[z0, z1]}: overlaps the wall at "
+                        f"({vx:g}, {vz:g}); a region must lie in the tank")
+            spans += [(f"{key}.rectangle.x_m", [x0, x1], x1 - x0), (f"{key}.rectangle.z_m", [z0, z1], z1 - z0)]
+        elif "above_bed" in region:
+            (x0, x1), height = region["above_bed"]["x_m"], region["above_bed"]["height_m"]
+            if x0 < x_lo - tol or x1 > x_hi + tol:
+                raise SceneError(
+                    f"scene key {key}.above_bed.x_m = {[x0, x1]}: overlaps an end wall; must lie within "
+                    f"[{x_lo:g}, {x_hi:g}] (the walls of the {spec['type']} layout)")
+            spans += [(f"{key}.above_bed.x_m", [x0, x1], x1 - x0), (f"{key}.above_bed.height_m", height, height)]
+        else:
+            level = region["below_level"]["level_m"]
+            if level <= z_bottom + tol:
+                raise SceneError(
+                    f"scene key {key}.below_level.level_m = {level}: at or below the tank bottom z = {z_bottom:g} "
+                    f"(no fluid); must be > {z_bottom:g}")
+            spans.append((f"{key}.below_level.level_m", level, level - z_bottom))
+    for key, value, length in spans:
+        if length < MIN_SPAN_D0 * d0 - tol:
+            raise SceneError(
+                f"scene key d0 = {d0}: too coarse for {key} = {_dump(value)} ({length:.4g} m = "
+                f"{length / d0:.2f} d0); every length of the tank and of each fluid region needs >= {MIN_SPAN_D0} "
+                f"d0, so d0 <= {length / MIN_SPAN_D0:.4g} here")
+    gauges = scene["gauges"]
+    refs = layout.reference_points
+    origin = gauges.get("origin")
+    if origin is None:
+        origin = next(iter(refs))
+    elif origin not in refs:
+        raise SceneError(f"scene key gauges.origin = {origin!r}: must be one of {sorted(refs)} for this layout")
+    x_origin = refs[origin]
+    lo, hi = x_lo - x_origin, x_hi - x_origin
+    for k, x in enumerate(gauges["x_m"]):
+        if not lo < x < hi:
+            raise SceneError(
+                f"scene key gauges.x_m.{k} = {x}: outside the tank; gauges measured from {origin} must be in "
+                f"({lo:g}, {hi:g})")
 
 
 def load_scene(path: str | Path, overrides: list[str] | None = None) -> dict:
@@ -165,7 +304,9 @@ def load_scene(path: str | Path, overrides: list[str] | None = None) -> dict:
     try:
         raw = yaml.safe_load(path.read_text())
     except yaml.YAMLError as err:
-        raise SceneError(f"scene file {str(path)!r} is not valid YAML: {err}") from None
+        raise SceneError(f"scene file {str(path)!r} is not valid YAML: {_yaml_problem(err)}") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise SceneError(f"scene file {str(path)!r} cannot be read: {err}") from None
     if not isinstance(raw, dict):
         raise SceneError(f"scene file {str(path)!r}: top level must be a mapping")
     return validate_scene(apply_overrides(raw, overrides))

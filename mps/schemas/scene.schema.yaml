@@ -148,7 +148,7 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      snapshot_times_s: {description: times of particle snapshots; those after t_end are ignored, type: array, items: {type: number, minimum: 0}, default: []}
+      snapshot_times_s: {description: "times of particle snapshots, each in [0, t_end] (a later one is an error)", type: array, items: {type: number, minimum: 0}, default: []}
       progress_interval_s: {description: wall-clock seconds between progress lines on stderr, type: number, minimum: 0, default: 10.0}
       checkpoint_interval_s: {description: "simulated seconds between restart checkpoints (beside the store, STORE.checkpoint/); 0 = none", type: number, minimum: 0, default: 0.25}
   checks:

@@ -24,7 +24,8 @@ def test_run_exits_zero_and_writes_complete_store(short_store):
 def test_forced_blow_up_exits_3_with_reason(session_tmp):
     out = session_tmp / "blowup.zarr"
     proc = run_cli("run", str(scene_path("dam_break")), "--out", str(out), "--quiet",
-                   "--set", "d0=0.02", "--set", "t_end=0.2", "--set", "checks.max_speed_m_s=0.01")
+                   "--set", "d0=0.02", "--set", "t_end=0.2", "--set", "output.snapshot_times_s=[0.0, 0.1]",
+                   "--set", "checks.max_speed_m_s=0.01")
     assert proc.returncode == 3, proc.stderr
     line = _one_line(proc.stderr)
     # names step, time and cause

@@ -6,7 +6,7 @@ import pytest
 from mps import KIND_DUMMY, KIND_LIQUID, KIND_SOLID, KIND_WALL
 from mps.geometry import Particles, build_particles
 from mps.model import re_max_of_scene
-from mps.scene import load_scene
+from mps.scene import SceneError, load_scene
 from mps.variants import (
     SRC_COLUMN,
     SRC_FROZEN,
@@ -56,8 +56,11 @@ def test_column_is_lattice_inside_rectangle(flat):
 
 
 def test_overrides_are_applied_and_validated(landslide):
-    s = single_phase_scene(landslide, 0.3, 0.15, "bed", {"t_end": 2.0, "physics.liquid.kinematic_viscosity_m2_s": 1e-6})
+    s = single_phase_scene(landslide, 0.3, 0.15, "bed", {"t_end": 2.0, "output.snapshot_times_s": [0.0, 1.0, 2.0],
+                                                         "physics.liquid.kinematic_viscosity_m2_s": 1e-6})
     assert s["t_end"] == 2.0 and s["physics"]["liquid"]["kinematic_viscosity_m2_s"] == 1e-6
+    with pytest.raises(SceneError, match="snapshot_times_s"):  # the scene's snapshots reach 3 s
+        single_phase_scene(landslide, 0.3, 0.15, "bed", {"t_end": 2.0})
     with pytest.raises(ValueError):
         single_phase_scene(landslide, 0.3, 0.15, "other")
     with pytest.raises(ValueError):
