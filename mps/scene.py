@@ -12,16 +12,32 @@ import copy
 import difflib
 import json
 import math
+import re
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import jsonschema
+import numpy as np
 import yaml
 
 
 class SceneError(ValueError):
     """Bad scene input: the message names the key, the value and what is allowed."""
+
+
+class _Loader(yaml.SafeLoader):
+    """YAML 1.1 as PyYAML reads it, plus the YAML 1.2 floats without a dot (``1e-6``, ``3E4``),
+    which PyYAML reads as strings."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
+
+
+def _load_yaml(text: str) -> Any:
+    return yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader)
 
 
 def _schema() -> dict:
@@ -48,7 +64,7 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     if not key or any(not part for part in key.split(".")):
         raise SceneError(f"--set {item!r}: empty key")
     try:
-        value = yaml.safe_load(raw)
+        value = _load_yaml(raw)
     except yaml.YAMLError as err:
         raise SceneError(f"--set {key}: cannot parse value {raw!r} as YAML: {_yaml_problem(err)}") from None
     return key.split("."), value
@@ -229,6 +245,7 @@ def _check_semantics(scene: dict) -> None:
 
 
 MIN_SPAN_D0 = 4  # every length of the geometry spans at least this many particles
+MAX_LATTICE_SITES = 4e7  # the fill's lattice (~1 GB of work arrays); the landslide at d0 = 0.0005 needs 2.5e7
 
 
 def _check_geometry(scene: dict) -> None:
@@ -274,12 +291,27 @@ def _check_geometry(scene: dict) -> None:
                     f"scene key {key}.below_level.level_m = {level}: at or below the tank bottom z = {z_bottom:g} "
                     f"(no fluid); must be > {z_bottom:g}")
             spans.append((f"{key}.below_level.level_m", level, level - z_bottom))
-    for key, value, length in spans:
-        if length < MIN_SPAN_D0 * d0 - tol:
-            raise SceneError(
-                f"scene key d0 = {d0}: too coarse for {key} = {_dump(value)} ({length:.4g} m = "
-                f"{length / d0:.2f} d0); every length of the tank and of each fluid region needs >= {MIN_SPAN_D0} "
-                f"d0, so d0 <= {length / MIN_SPAN_D0:.4g} here")
+    key, value, length = min(spans, key=lambda span: span[2])  # the shortest length bounds d0
+    if length < MIN_SPAN_D0 * d0 - tol:
+        raise SceneError(
+            f"scene key d0 = {d0}: too coarse for {key} = {_dump(value)} ({length:.4g} m = "
+            f"{length / d0:.2f} d0); every length of the tank and of each fluid region needs >= {MIN_SPAN_D0} "
+            f"d0, so d0 <= {length / MIN_SPAN_D0:.4g} here")
+    # the lattice the fill lays over the tank (mps.geometry.lattice_fill), before it is allocated
+    z_top = layout.z_wall_top
+    for region in scene["fluid"]:
+        if "rectangle" in region:
+            z_top = max(z_top, region["rectangle"]["z_m"][1])
+        elif "above_bed" in region:
+            x = np.array(region["above_bed"]["x_m"], dtype=float)
+            z_top = max(z_top, float(np.nanmax(layout.bed(x))) + region["above_bed"]["height_m"])
+    pad = 2 * (math.ceil(max(scene["kernel"].values()) + 0.5) + 1) * d0
+    sites = ((x_hi - x_lo + pad) / d0) * ((z_top - z_bottom + pad) / d0)
+    if sites > MAX_LATTICE_SITES:
+        raise SceneError(
+            f"scene key d0 = {d0}: the tank and its fluid span {x_hi - x_lo:.4g} m x {z_top - z_bottom:.4g} m, "
+            f"{sites:.3g} lattice sites; at most {MAX_LATTICE_SITES:.0e} (a smaller layout or fluid region, or a "
+            f"coarser d0)")
     gauges = scene["gauges"]
     refs = layout.reference_points
     origin = gauges.get("origin")
@@ -302,7 +334,7 @@ def load_scene(path: str | Path, overrides: list[str] | None = None) -> dict:
     if not path.is_file():
         raise SceneError(f"scene file {str(path)!r} does not exist")
     try:
-        raw = yaml.safe_load(path.read_text())
+        raw = _load_yaml(path.read_text())
     except yaml.YAMLError as err:
         raise SceneError(f"scene file {str(path)!r} is not valid YAML: {_yaml_problem(err)}") from None
     except (OSError, UnicodeDecodeError) as err:

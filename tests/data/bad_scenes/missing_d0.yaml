@@ -1,0 +1,10 @@
+# expect: missing key d0
+name: dam_break
+t_end: 0.6
+scheme: paper
+layout: {type: box, width_m: 0.584, height_m: 0.35}
+fluid:
+  - phase: liquid
+    rectangle: {x_m: [0.0, 0.146], z_m: [0.0, 0.292]}
+gauges: {x_m: [0.3, 0.5], origin: left_wall}
+output: {snapshot_times_s: [0.0, 0.3, 0.6]}
