@@ -105,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
               f"({1e3 * sim.wall_time / max(sim.state.step, 1):.1f} ms/step) -> {args.out}", file=sys.stderr)
         return 0
     except (SceneError, StoreError, ValueError, OSError) as err:  # bad input: one line, no traceback
-        print("mps: error: " + " ".join(str(err).split("\n")), file=sys.stderr)
+        print("mps: error: " + " ".join(str(err).splitlines()), file=sys.stderr)
         return 2
     except BlowUp as err:
         print(f"mps: {err}; last state in {failed_path(Path(args.out))}", file=sys.stderr)

@@ -63,6 +63,8 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     key = key.strip()
     if not key or any(not part for part in key.split(".")):
         raise SceneError(f"--set {item!r}: empty key")
+    if not re.fullmatch(r"[A-Za-z0-9_]+(\.[A-Za-z0-9_]+)*", key):
+        raise SceneError(f"--set {key!r}: a key is dotted names of letters, digits and '_' (e.g. time.alpha_dt)")
     try:
         value = _load_yaml(raw)
     except yaml.YAMLError as err:
@@ -131,7 +133,7 @@ def _dump(value: Any, limit: int = 80) -> str:
 
 def format_error(err: jsonschema.ValidationError, what: str = "scene") -> str:
     """One line naming the key, the value and what is allowed (``what``: scene or config)."""
-    where = ".".join(str(p) for p in err.absolute_path) or "(top level)"
+    where = _path(err.absolute_path) or "(top level)"
     prefix = "" if where == "(top level)" else f"{where}."
     if err.validator == "additionalProperties" and isinstance(err.instance, dict):
         allowed = list(err.schema.get("properties", {}))
@@ -178,16 +180,24 @@ def _format_one_of(err: jsonschema.ValidationError, where: str, what: str) -> st
     return f"{what} key {where} = {_dump(inst)}: must match exactly one of {_dump(branches, 200)}"
 
 
-def _check_finite(node: Any, path: str = "") -> None:
-    """NaN and infinity pass every JSON Schema bound (comparisons with NaN are false)."""
-    if isinstance(node, dict):
-        for key, value in node.items():
-            _check_finite(value, f"{path}.{key}" if path else str(key))
-    elif isinstance(node, list):
-        for i, value in enumerate(node):
-            _check_finite(value, f"{path}.{i}" if path else str(i))
+def _path(parts) -> str:
+    """A dotted key path; a name that is not letters, digits and '_' is shown quoted (repr)."""
+    return ".".join(str(p) if re.fullmatch(r"[A-Za-z0-9_]+", str(p)) else repr(str(p)) for p in parts)
+
+
+def _check_finite(node: Any, path: tuple = (), _open: frozenset = frozenset()) -> None:
+    """NaN and infinity pass every JSON Schema bound (comparisons with NaN are false); a YAML
+    alias that contains itself (``&a [*a]``) has no end."""
+    where = _path(path) or "(top level)"
+    if isinstance(node, dict | list):
+        if id(node) in _open:
+            raise SceneError(f"scene key {where}: a YAML alias that contains itself; must be plain data")
+        _open = _open | {id(node)}
+        items = node.items() if isinstance(node, dict) else enumerate(node)
+        for key, value in items:
+            _check_finite(value, (*path, key), _open)
     elif isinstance(node, float) and not math.isfinite(node):
-        raise SceneError(f"scene key {path or '(top level)'} = {node}: must be a finite number")
+        raise SceneError(f"scene key {where} = {node}: must be a finite number")
 
 
 def validate_scene(scene: dict) -> dict:

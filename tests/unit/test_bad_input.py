@@ -103,6 +103,9 @@ OVERRIDES = [
     ("dam_break", "t_end=[0.5", ["--set t_end", "cannot parse", "[0.5"]),
     ("dam_break", "d0", ["--set 'd0'", "key=value"]),
     ("dam_break", "fluid.3.phase=solid", ["fluid.3", "list of 1"]),
+    ("dam_break", "gauges.x_m=&a [*a]", ["gauges.x_m", "alias that contains itself"]),
+    ("dam_break", "time.alpha dt=0.2", ["'time.alpha dt'", "letters, digits"]),
+    ("dam_break", "solver.rtol=1e-30x", ["solver.rtol", "'1e-30x'", "number"]),
 ]
 
 
@@ -127,6 +130,7 @@ def test_valid_neighbours_of_the_bad_values_are_accepted():
         ("dam_break", ["free_surface.beta=0.999"]),
     ]:
         load_scene(scene_path(scene), overrides)
+    assert load_scene(scene_path("dam_break"), ["solver.rtol=1e-6"])["solver"]["rtol"] == 1e-6  # YAML 1.2 float
 
 
 def test_every_real_scene_and_the_pipeline_column_are_valid():
@@ -206,7 +210,7 @@ def test_mutated_scenes_are_rejected_cleanly_or_valid(capsys, tmp_path_factory, 
         load_scene(path)  # only SceneError may come out of the loader
     except SceneError as err:
         message = str(err)
-        assert "\n" not in message, message
+        assert len(message.splitlines()) == 1, message
         out_dir = work / "out"
         out_dir.mkdir()
         line = _rejects(capsys, out_dir, ["build", str(path)])
@@ -229,7 +233,7 @@ def test_random_set_overrides_are_rejected_cleanly_or_valid(capsys, tmp_path_fac
     except SceneError as err:
         work = tmp_path_factory.mktemp("hyp_set")
         line = _rejects(capsys, work, ["build", str(scene_path(name)), "--set", item])
-        assert line == "mps: error: " + " ".join(str(err).split("\n"))
+        assert line == "mps: error: " + " ".join(str(err).splitlines())
 
 
 # --------------------------------------------------------------------------------------------- (c) pipeline
