@@ -338,6 +338,11 @@ def failed_path(out: Path) -> Path:
     return out.with_name(out.name.removesuffix(".zarr") + ".failed.zarr")
 
 
+class EngineFault(RuntimeError):
+    """An unexpected error inside the time loop (a bug): reported with its traceback, never
+    as bad input."""
+
+
 def _remove_stale_temporaries(out: Path) -> None:
     """Temporary siblings left by a process killed while writing ``out`` (mps.store)."""
     if out.parent.is_dir():
@@ -366,7 +371,13 @@ def run_to_store(scene: dict, out: str | Path, initial: Particles | None = None,
         print(f"[mps] {scene['name']}: {sum(c.values())} particles ({', '.join(f'{v} {k}' for k, v in c.items())}),"
               f" scheme {sim.params.scheme.name}, solver {sim.params.solver}", file=log, flush=True)
     try:
-        run(sim, log=log, checkpoints=checkpoints)
+        try:
+            run(sim, log=log, checkpoints=checkpoints)
+        except (BlowUp, KeyboardInterrupt):
+            raise
+        except Exception as err:  # past validation nothing is bad input: an engine fault, not exit 2
+            raise EngineFault(f"engine fault at step {sim.state.step}, t = {sim.state.time:.6f} s: "
+                              f"{type(err).__name__}: {err}") from err
     except BlowUp as err:
         _snapshot(sim)  # the last state, for diagnosis only: never complete
         attrs = root_attributes(sim)

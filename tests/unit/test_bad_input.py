@@ -193,13 +193,14 @@ def mutated_scenes(draw):
         elif action == "unknown_key":
             target = parent[path[-1]] if isinstance(parent[path[-1]], dict) else parent
             if isinstance(target, dict):
-                target[draw(TEXT.filter(lambda k: k not in target))] = draw(LEAF)
+                target[draw(TEXT.filter(lambda k, t=target: k not in t))] = draw(LEAF)
         elif isinstance(parent[path[-1]], int | float) and not isinstance(parent[path[-1]], bool):
             parent[path[-1]] = parent[path[-1]] * draw(st.sampled_from([-1, 0, 0.01, 3, 10, 100]))
     return name, scene
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=150, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(mutated_scenes())
 def test_mutated_scenes_are_rejected_cleanly_or_valid(capsys, tmp_path_factory, case):
     name, scene = case
@@ -218,7 +219,7 @@ def test_mutated_scenes_are_rejected_cleanly_or_valid(capsys, tmp_path_factory, 
     # a valid mutation (say, a gauge moved inside the tank) is not this test's concern
 
 
-@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=80, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.sampled_from(sorted(RAW)),
        st.lists(st.sampled_from(["d0", "t_end", "scheme", "layout", "fluid", "physics", "kernel", "time",
                                  "free_surface", "solver", "gauges", "output", "checks", "x_m", "0", "1",
@@ -232,7 +233,7 @@ def test_random_set_overrides_are_rejected_cleanly_or_valid(capsys, tmp_path_fac
         load_scene(scene_path(name), [item])
     except SceneError as err:
         work = tmp_path_factory.mktemp("hyp_set")
-        line = _rejects(capsys, work, ["build", str(scene_path(name)), "--set", item])
+        line = _rejects(capsys, work, ["build", str(scene_path(name)), f"--set={item}"])  # a value may start with "-"
         assert line == "mps: error: " + " ".join(str(err).splitlines())
 
 

@@ -68,3 +68,21 @@ def test_missing_scene_file_exits_2(session_tmp):
     assert proc.returncode == 2
     line = _one_line(proc.stderr)
     assert "nope.yaml" in line and "does not exist" in line
+
+
+def test_an_engine_fault_mid_run_is_not_reported_as_bad_input(monkeypatch, tmp_path):
+    """A ValueError inside the time loop is a bug: it surfaces as EngineFault (traceback, not
+    exit 2 "bad input") and leaves no complete store."""
+    from mps.cli import main
+    from mps.run import EngineFault
+    from mps.step import Stepper
+
+    def broken(self, s, dt):
+        raise ValueError("boom")
+
+    monkeypatch.setattr(Stepper, "step", broken)
+    out = tmp_path / "fault.zarr"
+    with pytest.raises(EngineFault, match="engine fault at step 0.*ValueError: boom"):
+        main(["run", str(scene_path("dam_break")), "--out", str(out), "--quiet", "--set", "d0=0.02",
+              "--set", "t_end=0.05", "--set", "output.snapshot_times_s=[]"])
+    assert not is_complete(out)
