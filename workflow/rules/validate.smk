@@ -16,8 +16,15 @@ import yaml
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
-sys.path.insert(0, workflow.basedir)  # the mps package of this checkout (also a temporary copy)
-from mps.scene import SceneError, apply_overrides, format_error, load_scene, validate_scene  # noqa: E402
+# the mps package of this checkout (also a temporary copy)
+sys.path.insert(0, workflow.basedir)
+from mps.scene import (
+    SceneError,
+    apply_overrides,
+    format_error,
+    load_scene,
+    validate_scene,
+)  # noqa: E402
 
 CONFIG_SCHEMA = "workflow/schemas/config.schema.yaml"
 
@@ -29,11 +36,15 @@ def _stop(message):
 
 def check_config_schema(cfg):
     schema = yaml.safe_load(Path(workflow.basedir, CONFIG_SCHEMA).read_text())
-    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(cfg),
-                    key=lambda e: [str(p) for p in e.absolute_path])
+    errors = sorted(
+        jsonschema.Draft202012Validator(schema).iter_errors(cfg),
+        key=lambda e: [str(p) for p in e.absolute_path],
+    )
     if errors:
         _stop(format_error(errors[0], "config"))
-    validate(cfg, str(Path(workflow.basedir, CONFIG_SCHEMA)))  # fills the defaults of the schema into config
+    validate(
+        cfg, str(Path(workflow.basedir, CONFIG_SCHEMA))
+    )  # fills the defaults of the schema into config
 
 
 def _set_args(sets):
@@ -62,21 +73,42 @@ def check_config_scenes():
 
 
 def _check_config_scenes():
-    multi = _resolve("multiphase.set", config["multiphase"]["scene"], scene_sets(config["multiphase"]["set"]))
+    multi = _resolve(
+        "multiphase.set",
+        config["multiphase"]["scene"],
+        scene_sets(config["multiphase"]["set"]),
+    )
     # the single-phase scenes: the multiphase scene without its solid, then single.set (their
     # water column comes from the extract stage and is checked by setup_single)
     liquid = {**multi, "fluid": [r for r in multi["fluid"] if r["phase"] != "solid"]}
     try:
-        single = validate_scene(apply_overrides(liquid, _set_args(scene_sets(config["single"]["set"]))))
+        single = validate_scene(
+            apply_overrides(liquid, _set_args(scene_sets(config["single"]["set"])))
+        )
     except SceneError as err:
-        raise WorkflowError(f"config single.set (on the multiphase scene without its solid): {err}") from None
+        raise WorkflowError(
+            f"config single.set (on the multiphase scene without its solid): {err}"
+        ) from None
     ex = config["extract"]
-    _among("extract.time_s", [ex["time_s"]], multi["output"]["snapshot_times_s"],
-           "a snapshot time of the multiphase scene (output.snapshot_times_s)")
-    _among("extract.gauge_m", [ex["gauge_m"]], multi["gauges"]["x_m"], "a gauge of the multiphase scene (gauges.x_m)")
+    _among(
+        "extract.time_s",
+        [ex["time_s"]],
+        multi["output"]["snapshot_times_s"],
+        "a snapshot time of the multiphase scene (output.snapshot_times_s)",
+    )
+    _among(
+        "extract.gauge_m",
+        [ex["gauge_m"]],
+        multi["gauges"]["x_m"],
+        "a gauge of the multiphase scene (gauges.x_m)",
+    )
     for name, scene in (("multiphase", multi), ("single-phase", single)):
-        _among("compare.gauges_m", config["compare"]["gauges_m"], scene["gauges"]["x_m"],
-               f"a gauge of the {name} scene (gauges.x_m)")
+        _among(
+            "compare.gauges_m",
+            config["compare"]["gauges_m"],
+            scene["gauges"]["x_m"],
+            f"a gauge of the {name} scene (gauges.x_m)",
+        )
     for case in SA_CASES:
         run = config["speed_accuracy"][case]["run"]
         for p in sa_points(case):
@@ -84,8 +116,12 @@ def _check_config_scenes():
             where = f"speed_accuracy.{case} point scheme={p['scheme']} d0={p['d0']} rtol={p['rtol']}"
             scene = _resolve(where, run["scene"], sa_sets(w))
         if case == "landslide":
-            _among("speed_accuracy.landslide.gauges_m", config["speed_accuracy"][case]["gauges_m"],
-                   scene["gauges"]["x_m"], "a gauge of its scene (gauges.x_m)")
+            _among(
+                "speed_accuracy.landslide.gauges_m",
+                config["speed_accuracy"][case]["gauges_m"],
+                scene["gauges"]["x_m"],
+                "a gauge of its scene (gauges.x_m)",
+            )
     for case in ST_CASES:
         for p in st_points():
             w = types.SimpleNamespace(case=case, **p)
