@@ -48,6 +48,10 @@ def _parser() -> argparse.ArgumentParser:
     build.add_argument("scene")
     build.add_argument("--out", required=True)
     build.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    vtk = sub.add_parser("export-vtk", help="write a run store's snapshots for ParaView (VTU files + PVD)")
+    vtk.add_argument("store", help="run store (.zarr)")
+    vtk.add_argument("outdir", help="output directory (<name>_<k>.vtu and <name>.pvd)")
+    vtk.add_argument("--allow-incomplete", action="store_true", help="also export a failed run's store")
     return ap
 
 
@@ -58,6 +62,12 @@ def main(argv: list[str] | None = None) -> int:
     from mps.store import StoreError
 
     try:
+        if args.command == "export-vtk":
+            from mps.export import export_vtk
+
+            pvd = export_vtk(args.store, args.outdir, require_complete=not args.allow_incomplete)
+            print(f"[mps] wrote {pvd} (open it in ParaView)", file=sys.stderr)
+            return 0
         scene = load_scene(args.scene, args.overrides)
         if args.command == "build":
             from mps.geometry import build_particles
