@@ -1,6 +1,9 @@
 # The landslide-wave pipeline (docs/pipeline.md): the two-phase landslide run, the inflow
 # column extracted from it, the two single-phase variants, and the comparison with the paper.
-# Separate targets, not part of `all` (docs/studies.md): speed_accuracy, stability.
+# Separate targets, not part of `all`: speed_accuracy, stability (docs/studies.md),
+# animations, sensitivity (docs/pipeline.md). Cluster runs: profiles/slurm (README).
+import os
+
 from snakemake.utils import min_version, validate
 
 min_version("9.0")
@@ -11,6 +14,21 @@ configfile: "config/config.yaml"
 
 validate(config, "workflow/schemas/config.schema.yaml")
 
+# Provenance for the report captions (workflow/report/*.rst): the config files that made the
+# results, in the order they are merged (the Snakefile's, then each --configfile over it).
+# Added after validation; no rule reads it (rules carry only their own sections).
+_overrides = [str(f) for f in workflow.overwrite_configfiles]
+config["_report"] = {
+    "configfiles": [
+        os.path.relpath(f)
+        for f in [str(f) for f in workflow.configfiles if str(f) not in _overrides]
+        + _overrides
+    ]
+}
+
+
+report: "workflow/report/workflow.rst"
+
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/run_multiphase.smk"
@@ -20,6 +38,26 @@ include: "workflow/rules/run_single.smk"
 include: "workflow/rules/compare.smk"
 include: "workflow/rules/speed_accuracy.smk"
 include: "workflow/rules/stability.smk"
+include: "workflow/rules/sensitivity.smk"
+include: "workflow/rules/animations.smk"
+
+
+# on a cluster (profiles/slurm) only the engine runs are submitted as jobs; the targets and the
+# light stages (extraction, set-up, tables, charts, videos) run where snakemake runs
+localrules:
+    all,
+    speed_accuracy,
+    stability,
+    sensitivity,
+    animations,
+    extract,
+    setup_single,
+    compare,
+    speed_accuracy_dam_break,
+    speed_accuracy_landslide,
+    stability_summary,
+    sensitivity_gauges,
+    animate,
 
 
 rule all:
@@ -38,3 +76,15 @@ rule speed_accuracy:
 rule stability:
     input:
         stability_outputs(),
+
+
+# `snakemake -c2 sensitivity`: the landslide for every rho_s of sensitivity.rho_s_kg_m3
+rule sensitivity:
+    input:
+        sensitivity_outputs(),
+
+
+# `snakemake -c2 animations`: one video per pipeline run (results/animations/)
+rule animations:
+    input:
+        animation_outputs(),

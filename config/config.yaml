@@ -111,3 +111,27 @@ stability:
     t_range: [0.5, 2.5]
   plot:
     dpi: 150
+
+# target animations (`snakemake -c2 animations`): one video per run, a frame per stored snapshot
+# (the scenes' output.snapshot_times_s), held until the next one at `speed`
+animations:
+  format: auto # mp4 (H.264 through the ffmpeg of imageio-ffmpeg), gif (Pillow), or auto: mp4 if an encoder is installed
+  fps: 10 # video frames per second
+  speed: 0.5 # simulated seconds per second of video
+  hold_last_s: 1.0 # the last snapshot stays this long
+  width_px: 1280
+  dpi: 100
+  marker_size: 1.0
+  x_range_m: [-1.2, 4.0]
+  z_range_m: [-0.25, 0.45]
+
+# target sensitivity (`snakemake -c2 sensitivity`): the landslide (multiphase section) rerun for
+# each sediment density, gauge records together; the paper gives no rho_s. The rho_s of the
+# main run (the scene's 2650 unless multiphase.set overrides it) reuses that run.
+sensitivity:
+  rho_s_kg_m3: [1600, 2000, 2650]
+  gauges_m: [1.0, 3.0]
+  crest: {hump_fraction: 0.5, prominence_fraction: 0.05} # mps.analysis.main_crest
+  plot:
+    dpi: 150
+    t_range_s: [0.0, 3.0]

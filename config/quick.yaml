@@ -33,3 +33,9 @@ stability:
       set: {d0: 0.008, t_end: 0.25}
   hydrostatic:
     measure_last_s: 0.2
+animations:
+  marker_size: 8.0
+  width_px: 960
+sensitivity:
+  plot:
+    t_range_s: [0.0, 2.8]

@@ -198,3 +198,109 @@ def test_config_schema_rejects_unknown_keys(quick):
     res = subprocess.run([SNAKEMAKE, "-n", "--configfile", "config/bad.yaml"], cwd=quick, env=env,
                          capture_output=True, text=True, timeout=300)
     assert res.returncode != 0 and "colour" in res.stdout + res.stderr
+
+
+# --------------------------------------------------------------------------------------------- targets animations,
+# sensitivity and the report (README), on the runs of the quick pipeline above
+
+
+def dry_jobs(work: Path, *targets: str) -> dict[str, int]:
+    """Jobs per rule that `snakemake -n TARGETS` would run (target rules left out)."""
+    res = _snakemake(work, "-n", *targets)
+    assert res.returncode == 0, res.stdout + res.stderr
+    out = res.stdout + res.stderr
+    if "Nothing to be done" in out:
+        return {}
+    stats = out.split("Job stats:", 1)[1].split("Reasons:", 1)[0]
+    counts = {m[0]: int(m[1]) for m in re.findall(r"^(\w+)\s+(\d+)\s*$", stats, flags=re.MULTILINE)}
+    return {k: v for k, v in counts.items() if k not in ("total", "all", *targets)}
+
+
+@pytest.fixture(scope="module")
+def extras(quick):
+    start = time.perf_counter()
+    res = _snakemake(quick, "-c2", "animations", "sensitivity")
+    assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]
+    print(f"animations + sensitivity: {time.perf_counter() - start:.0f} s")
+    return quick
+
+
+def _video_frames(path: Path, fps: float) -> int:
+    """Video frames of an MP4, or of a GIF (whose writer merges repeated frames: total duration x fps)."""
+    if path.suffix == ".mp4":
+        import imageio_ffmpeg
+
+        return imageio_ffmpeg.count_frames_and_secs(str(path))[0]
+    from PIL import Image
+
+    with Image.open(path) as im:
+        total_ms = 0
+        for k in range(im.n_frames):
+            im.seek(k)
+            total_ms += im.info["duration"]
+    return round(total_ms * fps / 1000)
+
+
+def test_animations_show_every_snapshot_of_every_run(extras):
+    from mps.animation import frame_repeats
+
+    cfg = yaml.safe_load((extras / "config/config.yaml").read_text())["animations"]
+    cfg.update(yaml.safe_load((extras / "config/quick.yaml").read_text())["animations"])
+    videos = sorted((extras / "results/animations").iterdir())
+    assert [v.stem for v in videos] == ["bed", "flat", "multiphase"]
+    assert len({v.suffix for v in videos}) == 1 and videos[0].suffix in (".mp4", ".gif")
+    for video, run in zip(videos, ("single/bed/run", "single/flat/run", "multiphase/run"), strict=True):
+        times = open_group(extras / f"results/{run}/run.zarr", "snapshots").time.values
+        assert len(times) >= 5
+        expected = frame_repeats(times, cfg["fps"], cfg["speed"], cfg["hold_last_s"]).sum()
+        assert _video_frames(video, cfg["fps"]) == expected, video
+        log = (extras / f"results/logs/animate_{video.stem}.log").read_text()
+        assert f"{len(times)} snapshots -> {expected} frames" in log
+
+
+def test_sensitivity_reruns_the_landslide_for_each_rho_s(extras):
+    import csv
+
+    rows = list(csv.DictReader((extras / "results/tables/sensitivity_rho_s.csv").open()))
+    assert [float(r["rho_s_kg_m3"]) for r in rows] == [1600.0, 2000.0, 2650.0]
+    assert (extras / "results/figures/sensitivity_rho_s.png").stat().st_size > 0
+    # 2650 kg/m^3 is the main run's own density: reused, not run twice
+    assert not (extras / "results/sensitivity/rho_s_2650").exists()
+    etas = {}
+    for rho in (1600, 2000):
+        store = extras / f"results/sensitivity/rho_s_{rho}/run/run.zarr"
+        scene = json.loads(root_attrs(store)["scene"])
+        assert scene["physics"]["solid"]["density_kg_m3"] == rho
+        assert scene["d0"] == 0.025 and scene["t_end"] == 2.8  # the quick multiphase.set is kept
+        etas[rho] = open_group(store, "gauges").eta.values
+    assert not np.allclose(etas[1600], etas[2000], equal_nan=True)  # the density matters
+    for r in rows:
+        assert float(r["crest_1m_m"]) > 0 and float(r["crest_3m_m"]) > 0
+
+
+def test_sensitivity_and_animation_edits_rerun_only_their_jobs(extras):
+    assert dry_jobs(extras, "animations", "sensitivity") == {}
+    path = extras / "config/quick.yaml"
+    original = edit_quick_config(extras, lambda c: c["sensitivity"].update(rho_s_kg_m3=[1600, 2000, 2650, 3000]))
+    try:
+        assert dry_jobs(extras, "sensitivity") == {"sensitivity_run": 1, "sensitivity_gauges": 1}
+    finally:
+        path.write_text(original)
+    original = edit_quick_config(extras, lambda c: c["animations"].update(fps=12))
+    try:
+        assert dry_jobs(extras, "animations", "sensitivity") == {"animate": 3}
+    finally:
+        path.write_text(original)
+
+
+def test_report_gathers_every_figure_with_its_config(extras):
+    res = _snakemake(extras, "--report", "report.html", "all", "animations", "sensitivity")
+    assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]
+    html = (extras / "report.html").read_text()
+    for name in ["gauges.png", "snapshots_multiphase.png", "snapshots_flat.png", "snapshots_bed.png",
+                 "gauges.csv", "paper_findings.md", "sensitivity_rho_s.png", "sensitivity_rho_s.csv",
+                 *[v.name for v in (extras / "results/animations").iterdir()]]:
+        assert name in html, name
+    # captions name the config files and the sections that made each result
+    assert "config/config.yaml + config/quick.yaml" in html
+    assert "Made by" in html and "physics.solid.density_kg_m3" in html

@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import yaml
+from snakemake.exceptions import WorkflowError
 
 # Jobs run with the interpreter that runs snakemake (the project .venv) and import the mps
 # package of this checkout (also when the checkout is a temporary copy, as in the tests).
@@ -59,7 +60,7 @@ def _package_files(patterns, exclude=()):
 # stage uses are listed as its inputs (snakemake checksums them, so only a content change
 # reruns). The pipeline's own modules are kept apart so that an edit to them reruns only the
 # stages that import them.
-OWN_MODULES = ("analysis.py", "variants.py", "studies.py")
+OWN_MODULES = ("analysis.py", "variants.py", "studies.py", "animation.py", "export.py")
 ENGINE_CODE = _package_files(["**/*.py", "schemas/*.yaml"], exclude=OWN_MODULES)
 ANALYSIS_CODE = _package_files(["__init__.py", "store.py", "analysis.py"])
 VARIANTS_CODE = [*ENGINE_CODE, *_package_files(["variants.py"])]
@@ -207,3 +208,81 @@ def stability_outputs():
         *[f"results/tables/stability_{case}.csv" for case in ST_CASES],
         "results/tables/stability.md",
     ]
+
+
+# --- target sensitivity (workflow/rules/sensitivity.smk): the landslide for several rho_s
+SENS_RUN_DIR = "results/sensitivity/rho_s_{rho}/run"
+# the scene key the sensitivity runs override
+SOLID_DENSITY = "physics.solid.density_kg_m3"
+
+
+def base_solid_density():
+    """rho_s of the main multiphase run (its `set`, else its scene file), or None if neither says."""
+    overrides = config["multiphase"]["set"]
+    if SOLID_DENSITY in overrides:
+        return float(overrides[SOLID_DENSITY])
+    scene = yaml.safe_load(Path(config["multiphase"]["scene"]).read_text())
+    value = scene.get("physics", {}).get("solid", {}).get("density_kg_m3")
+    return None if value is None else float(value)
+
+
+def sens_points():
+    return [study_number(rho) for rho in config["sensitivity"]["rho_s_kg_m3"]]
+
+
+def sens_run_dir(rho):
+    """The run of one rho_s: the main multiphase run where rho_s is its own (no second run)."""
+    base = base_solid_density()
+    if base is not None and float(rho) == base:
+        return MULTI_DIR
+    return SENS_RUN_DIR.format(rho=study_number(rho))
+
+
+def sens_sets(wildcards):
+    """The main run's overrides with rho_s replaced (`--set` arguments, as run_multiphase builds them)."""
+    return scene_sets(
+        {**config["multiphase"]["set"], SOLID_DENSITY: float(wildcards.rho)}
+    )
+
+
+def sensitivity_outputs():
+    return [
+        "results/figures/sensitivity_rho_s.png",
+        "results/tables/sensitivity_rho_s.csv",
+    ]
+
+
+# --- target animations (workflow/rules/animations.smk): one video per run
+ANIMATION_CODE = _package_files(
+    ["__init__.py", "store.py", "animation.py", "variants.py"]
+)
+
+
+def animation_ext():
+    """mp4, or gif where no encoder is installed (animations.format: auto); checked at parse time."""
+    from mps.animation import resolve_format
+
+    try:
+        return resolve_format(config["animations"]["format"])
+    except ValueError as err:
+        raise WorkflowError(str(err)) from None
+
+
+def animation_runs():
+    """Run name -> run directory: the three pipeline runs and every sensitivity run."""
+    runs = {"multiphase": MULTI_DIR}
+    runs.update({v: SINGLE_DIR.format(variant=v) for v in VARIANTS})
+    for rho in sens_points():
+        runs.setdefault(f"sensitivity_rho_s_{rho}", sens_run_dir(rho))
+    return runs
+
+
+def animation_inputs(wildcards):
+    inputs = {"run": animation_runs()[wildcards.run], "code": ANIMATION_CODE}
+    if wildcards.run in VARIANTS:  # the setup marks the frozen bed (source 3)
+        inputs["setup"] = SETUP_DIR.format(variant=wildcards.run)
+    return inputs
+
+
+def animation_outputs():
+    return [f"results/animations/{run}.{animation_ext()}" for run in RUNS]

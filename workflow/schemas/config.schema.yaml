@@ -5,7 +5,7 @@ description: >
   Unknown keys are rejected at every level.
 type: object
 additionalProperties: false
-required: [multiphase, extract, single, compare, threads, speed_accuracy, stability]
+required: [multiphase, extract, single, compare, threads, speed_accuracy, stability, animations, sensitivity]
 $defs:
   overrides:
     description: dotted scene keys -> values, passed to the scene as `--set key=value`
@@ -223,3 +223,44 @@ properties:
           column_width_m: {type: number, exclusiveMinimum: 0, default: 0.146}
           t_range: {$ref: "#/$defs/range", default: [0.5, 2.5]}
       plot: {$ref: "#/$defs/plot"}
+  animations:
+    description: target animations - one video per run, a frame per stored snapshot (mps.animation)
+    type: object
+    additionalProperties: false
+    properties:
+      format: {description: "mp4 (needs imageio-ffmpeg), gif, or auto (mp4 where an encoder is installed)", enum: [auto, mp4, gif], default: auto}
+      fps: {description: video frames per second, type: number, exclusiveMinimum: 0, maximum: 60, default: 10}
+      speed: {description: simulated seconds per second of video, type: number, exclusiveMinimum: 0, maximum: 10, default: 0.5}
+      hold_last_s: {description: how long the last snapshot stays, type: number, minimum: 0, maximum: 30, default: 1.0}
+      width_px: {description: "video width in pixels (the height follows the axis ranges at equal aspect)", type: integer, minimum: 320, maximum: 3840, multipleOf: 2, default: 1280}
+      dpi: {type: integer, minimum: 50, maximum: 600, default: 100}
+      marker_size: {description: particle marker area (points^2), type: number, exclusiveMinimum: 0, default: 1.0}
+      x_range_m: {$ref: "#/$defs/range", default: [-1.2, 4.0]}
+      z_range_m: {$ref: "#/$defs/range", default: [-0.25, 0.45]}
+  sensitivity:
+    description: target sensitivity - the landslide rerun for each sediment density, gauges together
+    type: object
+    additionalProperties: false
+    required: [rho_s_kg_m3]
+    properties:
+      rho_s_kg_m3:
+        description: sediment densities (physics.solid.density_kg_m3 of the multiphase run)
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 1
+        uniqueItems: true
+      gauges_m: {description: gauges plotted (from the origin; the first two give the travel time), type: array, items: {type: number}, minItems: 1, default: [1.0, 3.0]}
+      crest:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          hump_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5}
+          prominence_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.05}
+      plot:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          dpi: {type: integer, minimum: 50, maximum: 600, default: 150}
+          t_range_s: {$ref: "#/$defs/range", default: [0.0, 3.0]}
