@@ -260,6 +260,8 @@ ANIMATION_CODE = _package_files(
 
 def animation_ext():
     """mp4, or gif where no encoder is installed (animations.format: auto); checked at parse time."""
+    if workflow.basedir not in sys.path:  # import mps of this checkout, as the jobs do
+        sys.path.insert(0, workflow.basedir)
     from mps.animation import resolve_format
 
     try:
