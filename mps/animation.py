@@ -1,10 +1,10 @@
 """Animations of a run: one frame per stored snapshot, encoded as MP4 (or GIF without an encoder).
 
-Frames are drawn with matplotlib and written by its animation writers: ``FFMpegWriter`` with
-the ffmpeg binary that the ``imageio-ffmpeg`` wheel ships (MP4, H.264), or ``PillowWriter``
-(GIF) where that package or its binary is missing. Liquid, solid, pressure walls, dummy walls
-(and, for the bed variant, the frozen bed) are coloured apart; gauge positions are dashed
-vertical lines; every frame carries its simulated time.
+Each snapshot is drawn once with matplotlib; the frames are encoded by ``imageio-ffmpeg``
+(MP4, H.264, through the ffmpeg binary its wheel ships) or, where that package or its binary
+is missing, by Pillow (GIF, one image per snapshot with its display duration). Liquid, solid,
+pressure walls, dummy walls (and, for the bed variant, the frozen bed) are coloured apart;
+gauge positions are dashed vertical lines; every frame carries its simulated time.
 
 Playback follows simulated time: a snapshot is held until the next one is due at ``speed``
 simulated seconds per second of video (snapshot intervals may be uneven), the last one for
@@ -72,7 +72,6 @@ def animate(snapshots, gauge_x: np.ndarray, gauge_labels: list[str], out: str, *
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib import animation
 
     times = np.asarray(snapshots.time.values, dtype=float)
     if len(times) == 0:
@@ -101,21 +100,57 @@ def animate(snapshots, gauge_x: np.ndarray, gauge_labels: list[str], out: str, *
                     bbox=dict(fc="white", ec="0.7", alpha=0.85))
     fig.legend(loc="outside lower center", ncols=len(groups), fontsize=8, frameon=False,
                markerscale=max(1.0, 3.0 / np.sqrt(marker_size)))
-    if fmt == "mp4":
-        matplotlib.rcParams["animation.ffmpeg_path"] = ffmpeg_exe()
-        writer = animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
-    elif fmt == "gif":
-        writer = animation.PillowWriter(fps=fps)
-    else:
+    if fmt not in ("mp4", "gif"):
         raise ValueError(f"animation format {fmt!r}: must be 'mp4' or 'gif' (resolve_format)")
-    n_frames = 0
-    with writer.saving(fig, out, dpi=dpi):
+    sink = _Mp4(out, fig, fps) if fmt == "mp4" else _Gif(out, fps)
+    try:
         for k, t in enumerate(times):
             for name, sel in groups:
                 scatters[name].set_offsets(np.column_stack([x[k, sel], z[k, sel]]))
             stamp.set_text(f"t = {t:.2f} s")
-            for _ in range(repeats[k]):
-                writer.grab_frame()
-                n_frames += 1
-    plt.close(fig)
-    return n_frames
+            fig.canvas.draw()  # each snapshot is drawn once, however long it is shown
+            sink.add(np.asarray(fig.canvas.buffer_rgba())[..., :3], int(repeats[k]))
+    finally:
+        plt.close(fig)
+        sink.close()
+    return int(repeats.sum())
+
+
+class _Mp4:
+    """H.264 through imageio-ffmpeg's ffmpeg; a snapshot shown for n frames is sent n times."""
+
+    def __init__(self, out: str, fig, fps: float):
+        import imageio_ffmpeg
+
+        width, height = fig.canvas.get_width_height()
+        self.writer = imageio_ffmpeg.write_frames(out, (width, height), fps=fps, codec="libx264", pix_fmt_in="rgb24",
+                                                  pix_fmt_out="yuv420p", macro_block_size=2,
+                                                  ffmpeg_log_level="error")
+        self.writer.send(None)  # starts ffmpeg
+
+    def add(self, rgb: np.ndarray, n: int) -> None:
+        data = np.ascontiguousarray(rgb).tobytes()
+        for _ in range(n):
+            self.writer.send(data)
+
+    def close(self) -> None:
+        self.writer.close()
+
+
+class _Gif:
+    """One palette image per snapshot with its display duration (Pillow), written on close."""
+
+    def __init__(self, out: str, fps: float):
+        self.out, self.fps = out, fps
+        self.images, self.durations = [], []
+
+    def add(self, rgb: np.ndarray, n: int) -> None:
+        from PIL import Image
+
+        self.images.append(Image.fromarray(np.ascontiguousarray(rgb)).convert("P", palette=Image.Palette.ADAPTIVE))
+        self.durations.append(int(round(1000.0 * n / self.fps)))  # ms
+
+    def close(self) -> None:
+        if self.images:
+            self.images[0].save(self.out, save_all=True, append_images=self.images[1:], duration=self.durations,
+                                loop=0)

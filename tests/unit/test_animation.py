@@ -47,8 +47,7 @@ def test_gif_has_one_frame_per_repeat(tmp_path):
     assert n == int(frame_repeats(np.array(times), 5, 1.0, 0.4).sum()) == 1 + 1 + 3 + 2
     with Image.open(out) as im:
         assert im.size[0] == 400 and im.size[1] % 2 == 0
-        # Pillow merges repeated frames into one of longer duration: one GIF frame per snapshot,
-        # shown for its repeats / fps
+        # one GIF image per snapshot, shown for its repeats / fps
         assert im.n_frames == len(times)
         durations = []
         for k in range(im.n_frames):
