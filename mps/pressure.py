@@ -109,6 +109,51 @@ def _fill_rows(x, z, kind, rho, source, row_of, nbr, count, re, lap_coef, compre
         b[r] = source[i]
 
 
+@njit(cache=True, parallel=True)
+def _row_sizes_pairs(kind, row_of, pair_j, pair_w, pair_count, row_size):
+    """``_row_sizes`` over the PND pair list (:func:`mps.terms.density.pnd_and_pairs`): the
+    diagonal plus every neighbour with a row and w_ij > 0 (exactly the entries ``_fill_rows_pairs``
+    writes)."""
+    for i in prange(kind.shape[0]):
+        r = row_of[i]
+        if r < 0:
+            continue
+        m = 1
+        for k in range(pair_count[i]):
+            if row_of[pair_j[i, k]] >= 0 and pair_w[i, k] > 0.0:
+                m += 1
+        row_size[r] = m
+
+
+@njit(cache=True, parallel=True)
+def _fill_rows_pairs(kind, rho, source, row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
+                     indptr, indices, data, b, particle_of_row):
+    """``_fill_rows`` with the weights w_ij of the PND pair list (same pairs, same order, same
+    values: the same matrix, entry for entry)."""
+    for i in prange(kind.shape[0]):
+        r = row_of[i]
+        if r < 0:
+            continue
+        particle_of_row[r] = i
+        s = indptr[r]
+        indices[s] = r
+        diag = 0.0
+        e = s + 1
+        for k in range(pair_count[i]):
+            j = pair_j[i, k]
+            wij = pair_w[i, k]
+            if kind[j] == KIND_DUMMY or not wij > 0.0:
+                continue
+            a = lap_coef * _pair_inverse_density(rho, kind, i, j) * wij  # c f_ij w_ij
+            diag += a
+            if row_of[j] >= 0:
+                indices[e] = row_of[j]
+                data[e] = -a
+                e += 1
+        data[s] = diag + compressibility
+        b[r] = source[i]
+
+
 @njit(cache=True)
 def _prefix(row_size, m, indptr):
     indptr[0] = 0
@@ -163,6 +208,21 @@ class PPEAssembler:
             self.data = np.empty(int(nnz * 1.3))
         _fill_rows(x, z, kind, rho, source, self.row_of, nbr, count, re, lap_coef, compressibility,
                    self.indptr, self.indices, self.data, self.b, self.particle_of_row)
+        return PPESystem(self.indptr[: m + 1], self.indices[:nnz], self.data[:nnz], self.b[:m],
+                         self.particle_of_row[:m])
+
+    def assemble_pairs(self, kind, rho, source, is_surface, pair_j, pair_w, pair_count, lap_coef,
+                       compressibility=0.0) -> PPESystem:
+        """:meth:`assemble` from the PND pair list of :func:`mps.terms.density.pnd_and_pairs`
+        (weights for re = re_pnd, so only when the PPE radius is re_pnd): the same system."""
+        m = number_rows(kind, is_surface, self.row_of)
+        _row_sizes_pairs(kind, self.row_of, pair_j, pair_w, pair_count, self.row_size)
+        nnz = _prefix(self.row_size, m, self.indptr)
+        if nnz > len(self.data):
+            self.indices = np.empty(int(nnz * 1.3), dtype=np.int64)
+            self.data = np.empty(int(nnz * 1.3))
+        _fill_rows_pairs(kind, rho, source, self.row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
+                         self.indptr, self.indices, self.data, self.b, self.particle_of_row)
         return PPESystem(self.indptr[: m + 1], self.indices[:nnz], self.data[:nnz], self.b[:m],
                          self.particle_of_row[:m])
 

@@ -22,11 +22,11 @@ from mps.neighbors import NeighborList
 from mps.pressure import SOLVERS, PPEAssembler, scatter_pressure
 from mps.schemes import SURFACE_COUNT_RATIO
 from mps.terms.collision import COLLISION_DISTANCE_D0, RESTITUTION, apply_collision, collision_impulse
-from mps.terms.density import particle_number_density
+from mps.terms.density import PairList, particle_number_density
 from mps.terms.divergence import velocity_divergence
 from mps.terms.mixture import mixture_viscosity
 from mps.terms.predictor import explicit_predictor, gravity_predictor
-from mps.terms.pressure_gradient import pressure_correction, pressure_gradient_acceleration
+from mps.terms.pressure_gradient import pressure_correction, pressure_gradient_pairs
 from mps.terms.source import mixed_source, pnd_source
 from mps.terms.surface import surface_by_pnd, surface_by_pnd_and_count
 from mps.terms.viscosity import viscous_acceleration
@@ -49,12 +49,14 @@ class Stepper:
         # skin: a step moves a particle ~alpha_dt d0; rebuild when any has moved skin/2
         self.neighbors = NeighborList(state.n, params.re_max, skin=0.5 * params.d0, box=box)
         self.ppe = PPEAssembler(state.n)
+        self.pairs = PairList(state.n, self.neighbors.nbr.shape[1])  # pairs within re_pnd, per step
         self.solve = SOLVERS[params.solver]
         self.use_min = params.scheme.gradient_reference == "neighbour_min"
         self.clamp = params.scheme.negative_pressure == "clamp"
         lap = params.scheme.ppe_radius == "lap"
         self.re_ppe = params.re_lap if lap else params.re_pnd
         self.lap_coef_ppe = params.lap_coef_visc if lap else params.lap_coef_pnd
+        self.ppe_on_pairs = not lap  # the PPE then uses the PND pairs and weights
         self.mixed_source = params.scheme.source_term == "mixed"
         self.two_criteria_surface = params.scheme.surface == "pnd_and_count"
         self.collide = params.scheme.collision == "koshizuka"
@@ -107,7 +109,8 @@ class Stepper:
         # 2. implicit stage: PND, surface, PPE, pressure gradient, correction
         nl.ensure_valid(s.x, s.z)
         clock.lap("neighbors")
-        particle_number_density(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, s.n_star)
+        pl = self.pairs  # PND (eq. 10) + the pairs within re_pnd, reused up to eq. (5)
+        pl.fill(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, s.n_star)
         self._surface(s)
         clock.lap("pnd_surface")
         if self.mixed_source:
@@ -115,8 +118,12 @@ class Stepper:
             mixed_source(s.n_star, s.div_u, prm.n0, dt, prm.scheme.mixed_gamma, s.source)
         else:
             pnd_source(s.n_star, prm.n0, dt, prm.scheme.source_relaxation, s.source)
-        system = self.ppe.assemble(s.x, s.z, s.kind, s.rho, s.source, s.is_surface, nl.nbr, nl.count,
-                                   self.re_ppe, self.lap_coef_ppe)
+        if self.ppe_on_pairs:
+            system = self.ppe.assemble_pairs(s.kind, s.rho, s.source, s.is_surface, pl.j, pl.w, pl.count,
+                                             self.lap_coef_ppe)
+        else:
+            system = self.ppe.assemble(s.x, s.z, s.kind, s.rho, s.source, s.is_surface, nl.nbr, nl.count,
+                                       self.re_ppe, self.lap_coef_ppe)
         x0 = s.p[system.particle_of_row]  # warm start from the previous pressure
         clock.lap("ppe_assembly")
         sol, iterations, residual = self.solve(system, x0, prm.rtol, prm.max_iterations)
@@ -124,8 +131,8 @@ class Stepper:
         scatter_pressure(sol, system.particle_of_row, s.p)
         if self.clamp:
             np.maximum(s.p, 0.0, out=s.p)
-        pressure_gradient_acceleration(s.x, s.z, s.p, s.kind, s.rho, nl.nbr, nl.count, prm.re_pnd,
-                                       prm.grad_coef, self.use_min, self.pairwise, s.ax, s.az)
+        pressure_gradient_pairs(s.x, s.z, s.p, s.kind, s.rho, pl.j, pl.w, pl.count, prm.re_pnd,
+                                prm.grad_coef, self.use_min, self.pairwise, s.ax, s.az)
         pressure_correction(s.x, s.z, s.u, s.w, s.kind, s.ax, s.az, dt)
         clock.lap("gradient_correction")
 

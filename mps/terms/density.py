@@ -2,6 +2,13 @@
 
 Summed over every neighbour (liquid, solid, wall and dummy): the dummy layers exist to
 complete this sum next to walls. Dummies themselves need no PND (they get no pressure).
+
+``pnd_and_pairs`` computes the same sum and, in the same pass, keeps the pairs within re_pnd
+with their weights (a per-step "PND pair list"): the positions do not change between the PND
+and the pressure gradient, so the free-surface count, the PPE assembly and eq. (5) reuse
+these weights instead of filtering the full neighbour list (radius re_max + skin, ~35
+entries against ~12 within 2.1 d0) and taking a square root per pair again. The sums visit
+the same neighbours in the same order with the same weights: the results are bit-identical.
 """
 
 import numpy as np
@@ -9,6 +16,10 @@ from numba import njit, prange
 
 from mps import KIND_DUMMY
 from mps.weight import weight
+
+# a pair with r^2 above re^2 (1 + this) has w(r) = 0 for certain (sqrt is correctly rounded),
+# so the square root is skipped; the margin keeps pairs within rounding of re exact
+_R2_MARGIN = 1.0e-9
 
 
 @njit(cache=True, parallel=True)
@@ -22,3 +33,52 @@ def particle_number_density(x, z, kind, nbr, count, re, n_out):
             j = nbr[i, k]
             s += weight(np.sqrt((x[j] - x[i]) ** 2 + (z[j] - z[i]) ** 2), re)
         n_out[i] = s
+
+
+@njit(cache=True, parallel=True)
+def pnd_and_pairs(x, z, kind, nbr, count, re, n_out, pair_j, pair_w, pair_count):
+    """eq. (10) n_i = sum_j w(|r_ij|) as ``particle_number_density``, plus the pair list of
+    particle i: ``pair_j[i, :pair_count[i]]`` the neighbours with w_ij > 0 or |r_ij|^2 < re^2
+    (neighbour-list order), ``pair_w`` their weights w_ij (eq. 9). Dummies get n = 0 and no
+    pairs. ``pair_j``/``pair_w`` need at least ``nbr.shape[1]`` columns (a subset never
+    overflows)."""
+    re2 = re * re
+    r2_cut = re2 * (1.0 + _R2_MARGIN)
+    for i in prange(x.shape[0]):
+        if kind[i] == KIND_DUMMY:
+            n_out[i] = 0.0
+            pair_count[i] = 0
+            continue
+        s = 0.0
+        m = 0
+        xi = x[i]
+        zi = z[i]
+        for k in range(count[i]):
+            j = nbr[i, k]
+            r2 = (x[j] - xi) ** 2 + (z[j] - zi) ** 2
+            if r2 < r2_cut:  # beyond: w = 0 exactly, and s + 0.0 == s
+                wij = weight(np.sqrt(r2), re)
+                s += wij
+                if wij > 0.0 or r2 < re2:
+                    pair_j[i, m] = j
+                    pair_w[i, m] = wij
+                    m += 1
+        n_out[i] = s
+        pair_count[i] = m
+
+
+class PairList:
+    """Buffers of :func:`pnd_and_pairs`. Refilled from scratch every step, after the
+    explicit stage: nothing in them is carried from one step to the next."""
+
+    def __init__(self, n: int, capacity: int):
+        self.j = np.empty((n, capacity), dtype=np.int32)
+        self.w = np.empty((n, capacity))
+        self.count = np.zeros(n, dtype=np.int32)
+
+    def fill(self, x, z, kind, nbr, count, re, n_out) -> None:
+        """n_out = PND (eq. 10) and the pairs within re, from the neighbour list (nbr, count)."""
+        if self.j.shape[1] < nbr.shape[1]:  # the neighbour list grew its capacity
+            self.j = np.empty(nbr.shape, dtype=np.int32)
+            self.w = np.empty(nbr.shape)
+        pnd_and_pairs(x, z, kind, nbr, count, re, n_out, self.j, self.w, self.count)

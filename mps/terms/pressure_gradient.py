@@ -22,6 +22,10 @@ In one phase both are 1/rho: eq. (5) as printed.
 * ``neighbour_min`` (default): ``p_i' = min(p_i, min_j p_j)``, Koshizuka & Oka (1996) -
   every pair term is repulsive, which keeps the particle distribution stable;
 * ``own``: ``p_i' = p_i``, eq. (5) as printed in the paper.
+
+``pressure_gradient_pairs`` is the same loop over the PND pair list of
+:func:`mps.terms.density.pnd_and_pairs` (weights kept from the PND pass, positions unchanged
+since): same pairs, same order, same arithmetic, bit-identical results without a square root.
 """
 
 import numpy as np
@@ -60,6 +64,44 @@ def pressure_gradient_acceleration(x, z, p, kind, rho, nbr, count, re, grad_coef
                 f = inv_rho * (p[j] - p_ref) * wij / r2
                 sx += f * dx
                 sz += f * dz
+        ax[i] = -grad_coef * sx
+        az[i] = -grad_coef * sz
+
+
+@njit(cache=True, parallel=True)
+def pressure_gradient_pairs(x, z, p, kind, rho, pair_j, pair_w, pair_count, re, grad_coef, use_min, pairwise,
+                            ax, az):
+    """eq. (5) as ``pressure_gradient_acceleration``, over the PND pairs: ``pair_j[i, :pair_count[i]]``
+    are the neighbours within re (r^2 < re^2 or w > 0) and ``pair_w`` their weights w_ij."""
+    re2 = re * re
+    for i in prange(x.shape[0]):
+        if kind[i] > KIND_SOLID:
+            continue
+        xi = x[i]
+        zi = z[i]
+        p_ref = p[i]
+        if use_min:  # p_i' = min(p_i, min_j p_j) over non-dummy j with r_ij^2 < re^2
+            for k in range(pair_count[i]):
+                j = pair_j[i, k]
+                if kind[j] != KIND_DUMMY and p[j] < p_ref:
+                    dx = x[j] - xi
+                    dz = z[j] - zi
+                    if dx * dx + dz * dz < re2:
+                        p_ref = p[j]
+        sx = 0.0
+        sz = 0.0
+        for k in range(pair_count[i]):
+            j = pair_j[i, k]
+            wij = pair_w[i, k]
+            if kind[j] == KIND_DUMMY or not wij > 0.0:
+                continue
+            dx = x[j] - xi
+            dz = z[j] - zi
+            r2 = dx * dx + dz * dz
+            inv_rho = 2.0 / (rho[i] + rho[j]) if pairwise else 1.0 / rho[i]
+            f = inv_rho * (p[j] - p_ref) * wij / r2  # eq. (5): (1/rho)(p_j - p_i') w_ij / r_ij^2
+            sx += f * dx
+            sz += f * dz
         ax[i] = -grad_coef * sx
         az[i] = -grad_coef * sz
 
