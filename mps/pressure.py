@@ -682,11 +682,13 @@ def _galerkin(ptr, col, val, diag, pcol, pval, nc):
                     qval[e] = a * pval[j, t]
                     e += 1
         qptr[i + 1] = e
-    # R = P^T (CSR of nc rows) by counting sort
+    # R = P^T (CSR of nc rows) by counting sort, without the zero padding of the ELL rows
+    # (a zero weight would add exact zeros to entries that its row's first column has anyway)
     rptr = np.zeros(nc + 1, dtype=np.int64)
     for i in range(n):
         for t in range(w):
-            rptr[pcol[i, t] + 1] += 1
+            if pval[i, t] != 0.0:
+                rptr[pcol[i, t] + 1] += 1
     for c in range(nc):
         rptr[c + 1] += rptr[c]
     fill = rptr[:nc].copy()
@@ -694,10 +696,11 @@ def _galerkin(ptr, col, val, diag, pcol, pval, nc):
     rval = np.empty(n * w)
     for i in range(n):
         for t in range(w):
-            c = pcol[i, t]
-            rrow[fill[c]] = i
-            rval[fill[c]] = pval[i, t]
-            fill[c] += 1
+            if pval[i, t] != 0.0:
+                c = pcol[i, t]
+                rrow[fill[c]] = i
+                rval[fill[c]] = pval[i, t]
+                fill[c] += 1
     # A_c = R (AP)
     cap = 0
     for c in range(nc):
@@ -752,24 +755,37 @@ def _galerkin(ptr, col, val, diag, pcol, pval, nc):
 @njit(cache=True)
 def _dense_cholesky(ptr, col, val, diag):
     """Dense lower Cholesky factor of a small SPD matrix in split CSR (coarsest AMG level);
-    a pivot lost to rounding is replaced by the diagonal entry (the preconditioner stays SPD)."""
+    a pivot lost to rounding is replaced by the diagonal entry (the preconditioner stays SPD).
+
+    L_jj = sqrt(a_jj - sum_{k<j} L_jk^2),  L_ij = (a_ij - sum_{k<j} L_ik L_jk) / L_jj  (i > j),
+
+    with the sums over the envelope only: row i of L is zero left of the first nonzero of row
+    i of A (``first[i]``; Cholesky fills in only inside the envelope, George & Liu, Computer
+    Solution of Large Sparse Positive Definite Systems, 1981, ch. 4), so the skipped terms are
+    exact zeros and the factor is the one of the full dense loops, bit for bit."""
     n = diag.shape[0]
     a = np.zeros((n, n))
+    first = np.empty(n, dtype=np.int64)
     for i in range(n):
         a[i, i] = diag[i]
+        f = i
         for k in range(ptr[i], ptr[i + 1]):
             a[i, col[k]] = val[k]
+            f = min(f, col[k])
+        first[i] = f
     for j in range(n):
         s = a[j, j]
-        for k in range(j):
+        for k in range(first[j], j):
             s -= a[j, k] * a[j, k]
         if s <= 1e-12 * diag[j]:
             s = diag[j] if diag[j] > 0.0 else 1.0
         ljj = np.sqrt(s)
         a[j, j] = ljj
         for i in range(j + 1, n):
+            if first[i] > j:  # outside the envelope: L_ij = 0
+                continue
             s = a[i, j]
-            for k in range(j):
+            for k in range(max(first[i], first[j]), j):
                 s -= a[i, k] * a[j, k]
             a[i, j] = s / ljj
     for i in range(n):

@@ -14,6 +14,10 @@ from numba import njit
 # distances below this fraction of r_e are clamped: coincident particles give a huge but
 # finite weight, which the PND watch reports, instead of a division by zero
 R_MIN_FRACTION = 1.0e-6
+# a pair with r^2 >= re^2 (1 + R2_MARGIN) has w(r) = 0 for certain (sqrt is correctly rounded,
+# so sqrt(r^2) >= re there): kernels may skip it before taking the square root. The margin is
+# far above rounding, so pairs within rounding of re still go through weight() exactly.
+R2_MARGIN = 1.0e-9
 
 
 @njit(cache=True, inline="always")

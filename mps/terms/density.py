@@ -15,11 +15,8 @@ import numpy as np
 from numba import njit, prange
 
 from mps import KIND_DUMMY
-from mps.weight import weight
+from mps.weight import R2_MARGIN, weight
 
-# a pair with r^2 above re^2 (1 + this) has w(r) = 0 for certain (sqrt is correctly rounded),
-# so the square root is skipped; the margin keeps pairs within rounding of re exact
-_R2_MARGIN = 1.0e-9
 
 
 @njit(cache=True, parallel=True)
@@ -43,7 +40,7 @@ def pnd_and_pairs(x, z, kind, nbr, count, re, n_out, pair_j, pair_w, pair_count)
     pairs. ``pair_j``/``pair_w`` need at least ``nbr.shape[1]`` columns (a subset never
     overflows)."""
     re2 = re * re
-    r2_cut = re2 * (1.0 + _R2_MARGIN)
+    r2_cut = re2 * (1.0 + R2_MARGIN)
     for i in prange(x.shape[0]):
         if kind[i] == KIND_DUMMY:
             n_out[i] = 0.0

@@ -12,11 +12,12 @@ import numpy as np
 from numba import njit, prange
 
 from mps import KIND_SOLID
-from mps.weight import weight
+from mps.weight import R2_MARGIN, weight
 
 
 @njit(cache=True, parallel=True)
 def mixture_viscosity(x, z, kind, nbr, count, re, nu, density_ratio, nu_out):
+    r2_cut = re * re * (1.0 + R2_MARGIN)
     for i in prange(x.shape[0]):
         if kind[i] > KIND_SOLID:
             continue
@@ -26,7 +27,10 @@ def mixture_viscosity(x, z, kind, nbr, count, re, nu, density_ratio, nu_out):
             j = nbr[i, k]
             if kind[j] > KIND_SOLID:
                 continue
-            wij = weight(np.sqrt((x[j] - x[i]) ** 2 + (z[j] - z[i]) ** 2), re)
+            r2 = (x[j] - x[i]) ** 2 + (z[j] - z[i]) ** 2
+            if not r2 < r2_cut:  # w = 0 for certain (mps.weight.R2_MARGIN): adds exact zeros
+                continue
+            wij = weight(np.sqrt(r2), re)
             total += wij
             if kind[j] == KIND_SOLID:
                 solid += wij
