@@ -5,7 +5,9 @@ pays nothing for it).
 Prints ms per step by stage, PPE iterations and microseconds per particle-step. Each case runs
 in its own process with NUMBA_NUM_THREADS set, warms up (compilation, first steps), then times
 ``--steps`` steps. Single-thread figures come first; numba threads collapse when another
-process holds a core, so run this on an idle machine.
+process holds a core, so run this on an idle machine. The process CPU time per step is printed
+next to the wall time: on a shared machine it is the steadier figure of the single-thread
+cases (it leaves out time spent waiting for a core), and the load average is printed too.
 
     python benchmarks/bench_step.py [--steps 100] [--quick]
 """
@@ -49,13 +51,16 @@ def measure(scene_path: str, overrides: list[str], steps: int, warmup: int) -> d
     advance(warmup)
     stepper.stage_seconds.clear()
     t0 = time.perf_counter()
+    c0 = time.process_time()
     its = advance(steps)
     wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     n = s.n
     return {
         "particles": n,
         "counts": sim.counts,
         "ms_per_step": 1e3 * wall / steps,
+        "cpu_ms_per_step": 1e3 * cpu / steps,
         "us_per_particle_step": 1e6 * wall / steps / n,
         "iterations": float(np.mean(its)),
         "stages_ms": {k: 1e3 * v / steps for k, v in stepper.stage_seconds.items()},
@@ -91,8 +96,9 @@ def main() -> int:
             results[(k, nt)] = r
             label = CASES[k][0]
             print(f"\n{label}: {r['particles']} particles {r['counts']}, {nt} thread(s), solver {r['solver']}")
-            print(f"  {r['ms_per_step']:.2f} ms/step, {r['us_per_particle_step']:.3f} us/particle-step, "
-                  f"{r['iterations']:.1f} PPE iterations")
+            print(f"  {r['ms_per_step']:.2f} ms/step (process CPU {r['cpu_ms_per_step']:.2f}), "
+                  f"{r['us_per_particle_step']:.3f} us/particle-step, {r['iterations']:.1f} PPE iterations, "
+                  f"load {os.getloadavg()[0]:.2f}")
             for stage, ms in sorted(r["stages_ms"].items(), key=lambda kv: -kv[1]):
                 print(f"    {stage:22s} {ms:8.3f} ms")
             if "mixture_viscosity" not in r["stages_ms"]:

@@ -1045,11 +1045,41 @@ SA_OMEGA = 1.8  # prolongator smoothing weight, local (Gershgorin) scaling
 SA_MAX_COARSE = 300
 
 
+_HEAP_KEPT = False
+
+
+def keep_freed_heap() -> None:
+    """Ask glibc malloc to keep freed memory for reuse instead of returning it to the kernel.
+
+    One AMG setup allocates and frees ~20 MB of work arrays (18k particles; ~4x at 70k). With
+    glibc's defaults the large blocks are mmap-ed and unmapped, or the heap top trimmed, every
+    solve, and the next solve pays a page fault (and a zeroed page) per 4 KiB it touches:
+    measured ~2 ms of process CPU per step of the 18k dam break. Raising the mmap and trim
+    thresholds (mallopt(3)) keeps the peak heap mapped; it changes no value anywhere (memory
+    only: the process keeps its peak footprint). No-op where glibc is not the allocator."""
+    global _HEAP_KEPT
+    if _HEAP_KEPT:
+        return
+    _HEAP_KEPT = True
+    try:
+        import ctypes
+        import ctypes.util
+
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        m_trim_threshold, m_top_pad, m_mmap_threshold = -1, -2, -3
+        libc.mallopt(m_mmap_threshold, 256 << 20)  # blocks below 256 MiB come from the heap
+        libc.mallopt(m_trim_threshold, 1 << 30)  # and the heap top is not given back
+        libc.mallopt(m_top_pad, 16 << 20)
+    except (OSError, AttributeError):
+        pass
+
+
 def solve_sa_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int,
                 theta: float = SA_THETA, omega: float = SA_OMEGA, max_coarse: int = SA_MAX_COARSE):
     """CG preconditioned by a smoothed-aggregation AMG V(1,1)-cycle with Gauss-Seidel
     smoothing, all in numba; the hierarchy is rebuilt every call (the matrix changes every
     step). See ``_amg_setup``, ``_vcycle``, ``_amg_pcg``."""
+    keep_freed_heap()
     x = np.array(x0, dtype=np.float64, copy=True)
     if system.m == 0:
         return x, 0, 0.0
