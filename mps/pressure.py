@@ -1089,6 +1089,140 @@ def solve_sa_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: 
     return x, int(it), float(res)
 
 
+@njit(cache=True)
+def _row_map(particle_of_row, n_particles):
+    """row_of_particle[q] = the row of particle q in this system, -1 if none."""
+    row_of = np.full(n_particles, -1, dtype=np.int64)
+    for r in range(particle_of_row.shape[0]):
+        row_of[particle_of_row[r]] = r
+    return row_of
+
+
+@njit(cache=True)
+def _with_fine_level(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, ptr, mid, col, val, diag, row0_of_particle,
+                     particle_of_row, P0c, P0v):
+    """A hierarchy whose finest level is the current matrix (ptr, mid, col, val, diag) and
+    whose coarse levels are those of an earlier one (Ap, ... for levels >= 1). The current
+    row r of particle q takes the prolongator row that q had then (``P0c``, ``P0v``,
+    ``row0_of_particle``); a particle without a row then gets an empty row (zero weights),
+    i.e. only the smoother corrects it. The V-cycle stays symmetric positive definite (the
+    coarse operators are SPD, the smoother is Gauss-Seidel on the current matrix), so it still
+    preconditions CG; the converged solution meets the same rtol on the current system."""
+    m = diag.shape[0]
+    w = P0c.shape[1]
+    pc = np.zeros((m, w), dtype=np.int32)
+    pv = np.zeros((m, w))
+    for r in range(m):
+        q = particle_of_row[r]
+        r0 = row0_of_particle[q] if q < row0_of_particle.shape[0] else -1
+        if r0 >= 0:
+            for t in range(w):
+                pc[r, t] = P0c[r0, t]
+                pv[r, t] = P0v[r0, t]
+    Bp = List()
+    Bm = List()
+    Bc = List()
+    Bv = List()
+    Bd = List()
+    Bdinv = List()
+    Qc = List()
+    Qv = List()
+    Bp.append(ptr)
+    Bm.append(mid)
+    Bc.append(col)
+    Bv.append(val)
+    Bd.append(diag)
+    Bdinv.append(1.0 / diag)
+    Qc.append(pc)
+    Qv.append(pv)
+    for l in range(1, len(Ap)):
+        Bp.append(Ap[l])
+        Bm.append(Am[l])
+        Bc.append(Ac[l])
+        Bv.append(Av[l])
+        Bd.append(Ad[l])
+        Bdinv.append(Adinv[l])
+    for l in range(1, len(Pc)):
+        Qc.append(Pc[l])
+        Qv.append(Pv[l])
+    return Bp, Bm, Bc, Bv, Bd, Bdinv, Qc, Qv
+
+
+SA_REUSE = 3  # solves per AMG hierarchy in the stepper (1: rebuild every step). Measured on the
+# 18k dam break: a hierarchy 1 / 2 / 3 steps old costs +1.0 / +2.6 / +3.0 CG iterations
+# (fresh: 9.6), against ~4 ms for a new setup (~0.65 ms per iteration)
+
+
+class SACGSolver:
+    """``solve_sa_cg`` that keeps its AMG hierarchy for ``reuse`` consecutive solves.
+
+    Built on solve 0 of a cycle (the stepper solves once per step), it preconditions solves
+    1 .. reuse - 1 with its coarse levels and prolongator rows matched to the current rows by
+    particle (``_with_fine_level``); the finest level, the smoother and the CG run on the
+    current matrix, so every solve meets rtol on its own system. A solve that does not is
+    repeated with a fresh hierarchy.
+
+    Cross-step state: the hierarchy, its particle -> row map and the solve counter. Results
+    depend on where the cycles start, so :meth:`reset` (drop all of it; the next solve builds
+    afresh) must be called at the same steps in runs that must agree bit for bit, e.g. at
+    every checkpoint in both the uninterrupted and the resumed run. Deterministic otherwise
+    (serial kernels: no dependence on the thread count)."""
+
+    def __init__(self, n_particles: int, reuse: int = SA_REUSE, theta: float = SA_THETA, omega: float = SA_OMEGA,
+                 max_coarse: int = SA_MAX_COARSE):
+        self.n_particles = n_particles
+        self.reuse = max(1, int(reuse))
+        self.theta, self.omega, self.max_coarse = theta, omega, max_coarse
+        self.builds = 0  # hierarchies built (diagnostics)
+        self.reset()
+
+    def reset(self) -> None:
+        """Drop the cached hierarchy: the next solve builds a new one (restart points)."""
+        self._h = None
+        self._row0 = None
+        self._P0 = None
+        self._age = 0
+
+    def _build(self, system, ptr, mid, col, val, diag):
+        h = _amg_setup(ptr, mid, col, val, diag, self.theta, self.omega, self.max_coarse, 12)
+        self.builds += 1
+        self._h = h
+        self._age = 1
+        if self.reuse > 1 and len(h[0]) > 1:  # one level: the coarse factor is A itself, not kept
+            self._row0 = _row_map(system.particle_of_row, self.n_particles)
+            self._P0 = (h[6][0], h[7][0])
+        else:
+            self._row0 = None
+        return h
+
+    def __call__(self, system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int):
+        keep_freed_heap()
+        x = np.array(x0, dtype=np.float64, copy=True)
+        if system.m == 0:
+            return x, 0, 0.0
+        ptr, mid, col, val, diag = _split(system)
+        if self._row0 is not None and self._age < self.reuse:
+            Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol = self._h
+            hier = _with_fine_level(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, ptr, mid, col, val, diag, self._row0,
+                                    system.particle_of_row, *self._P0) + (chol,)
+            self._age += 1
+            it, res = _amg_pcg(*hier, system.b, x, rtol, max_iterations)
+            if res <= rtol * (1.0 + 1e-9):
+                return x, int(it), float(res)
+            x[:] = x0  # did not converge with the old hierarchy: start over with a new one
+        h = self._build(system, ptr, mid, col, val, diag)
+        it, res = _amg_pcg(*h, system.b, x, rtol, max_iterations)
+        return x, int(it), float(res)
+
+
+def make_solver(name: str, n_particles: int):
+    """The solver a stepper calls: ``SOLVERS[name]``, except ``sa_cg``, which gets a
+    :class:`SACGSolver` of its own (hierarchy reuse; its ``reset()`` drops the cache)."""
+    if name == "sa_cg":
+        return SACGSolver(n_particles)
+    return SOLVERS[name]
+
+
 def _true_residual(system: PPESystem, x: np.ndarray) -> float:
     bnorm = np.linalg.norm(system.b)
     if bnorm == 0.0:

@@ -19,7 +19,7 @@ import numpy as np
 
 from mps.model import Params, State
 from mps.neighbors import NeighborList
-from mps.pressure import SOLVERS, PPEAssembler, scatter_pressure
+from mps.pressure import PPEAssembler, make_solver, scatter_pressure
 from mps.schemes import SURFACE_COUNT_RATIO
 from mps.terms.collision import COLLISION_DISTANCE_D0, RESTITUTION, apply_collision, collision_impulse
 from mps.terms.density import PairList, particle_number_density
@@ -50,7 +50,7 @@ class Stepper:
         self.neighbors = NeighborList(state.n, params.re_max, skin=0.5 * params.d0, box=box)
         self.ppe = PPEAssembler(state.n)
         self.pairs = PairList(state.n, self.neighbors.nbr.shape[1])  # pairs within re_pnd, per step
-        self.solve = SOLVERS[params.solver]
+        self.solve = make_solver(params.solver, state.n)  # sa_cg: solver.reset() drops its AMG cache
         self.use_min = params.scheme.gradient_reference == "neighbour_min"
         self.clamp = params.scheme.negative_pressure == "clamp"
         lap = params.scheme.ppe_radius == "lap"

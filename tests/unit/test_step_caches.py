@@ -1,0 +1,119 @@
+"""The fast paths of the step against their reference kernels, and the cross-step cache of the
+sa_cg solver: the PND pair list gives the same numbers bit for bit, a reused AMG hierarchy
+still meets rtol, and ``reset()`` makes a run resumed from a copied state identical to an
+uninterrupted one."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from mps.model import courant_dt
+from mps.pressure import PPEAssembler, SACGSolver
+from mps.run import setup
+from mps.scene import load_scene
+from mps.step import Stepper
+from mps.terms.density import PairList, particle_number_density
+from mps.terms.pressure_gradient import pressure_gradient_acceleration, pressure_gradient_pairs
+from mps.terms.source import pnd_source
+from mps.terms.surface import surface_by_pnd
+from tests.conftest import scene_path
+
+
+def _advance(stepper, s, prm, steps):
+    fluid = s.kind <= 1
+    for _ in range(steps):
+        v_max = float(np.sqrt((s.u[fluid] ** 2 + s.w[fluid] ** 2).max()))
+        stepper.step(s, courant_dt(v_max, prm))
+
+
+@pytest.fixture(scope="module")
+def moving():
+    """The dam break at d0 = 8 mm after 60 steps (moving, with a free surface)."""
+    sim = setup(load_scene(scene_path("dam_break"), ["d0=0.008"]))
+    s, prm = sim.state, sim.params
+    st = Stepper(s, prm, sim.bounds.box)
+    _advance(st, s, prm, 60)
+    st.neighbors.ensure_valid(s.x, s.z)
+    return s, prm, st
+
+
+def test_pair_list_gives_the_reference_pnd_ppe_and_gradient_bit_for_bit(moving):
+    s, prm, st = moving
+    nl = st.neighbors
+    n_ref = np.empty(s.n)
+    particle_number_density(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_ref)
+    pl = PairList(s.n, nl.nbr.shape[1])
+    n_new = np.empty(s.n)
+    pl.fill(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_new)
+    assert np.array_equal(n_ref, n_new)
+    surf = np.zeros(s.n, dtype=np.bool_)
+    surface_by_pnd(n_ref, s.kind, prm.beta * prm.n0, surf)
+    b = np.empty(s.n)
+    pnd_source(n_ref, prm.n0, 1.0e-4, 0.2, b)
+    ref = PPEAssembler(s.n).assemble(s.x, s.z, s.kind, s.rho, b, surf, nl.nbr, nl.count, prm.re_pnd,
+                                     prm.lap_coef_pnd)
+    new = PPEAssembler(s.n).assemble_pairs(s.kind, s.rho, b, surf, pl.j, pl.w, pl.count, prm.lap_coef_pnd)
+    for name in ("indptr", "indices", "data", "b", "particle_of_row"):
+        assert np.array_equal(getattr(ref, name), getattr(new, name)), name
+    for use_min in (True, False):
+        for pairwise in (True, False):
+            a_ref = np.zeros((2, s.n))
+            a_new = np.zeros((2, s.n))
+            pressure_gradient_acceleration(s.x, s.z, s.p, s.kind, s.rho, nl.nbr, nl.count, prm.re_pnd,
+                                           prm.grad_coef, use_min, pairwise, a_ref[0], a_ref[1])
+            pressure_gradient_pairs(s.x, s.z, s.p, s.kind, s.rho, pl.j, pl.w, pl.count, prm.re_pnd,
+                                    prm.grad_coef, use_min, pairwise, a_new[0], a_new[1])
+            assert np.array_equal(a_ref, a_new)
+
+
+def test_reused_hierarchy_meets_rtol_and_reset_rebuilds(moving):
+    s, prm, st = moving
+    assert isinstance(st.solve, SACGSolver) and st.solve.reuse > 1
+    solver = SACGSolver(s.n, reuse=3)
+    systems = []
+    for _ in range(3):  # three consecutive steps' systems
+        captured = {}
+        orig = st.solve
+
+        def capture(system, x0, rtol, maxit, orig=orig):
+            captured["sys"] = copy.deepcopy(system)
+            captured["x0"] = x0.copy()
+            return orig(system, x0, rtol, maxit)
+
+        st.solve = capture
+        _advance(st, s, prm, 1)
+        st.solve = orig
+        systems.append((captured["sys"], captured["x0"]))
+    for k, (system, x0) in enumerate(systems):
+        x, it, res = solver(system, x0, 1e-8, 500)
+        assert res <= 1e-8 * (1 + 1e-9)
+        assert solver.builds == 1  # solves 1 and 2 reused the hierarchy of solve 0
+        r = system.b - system.to_scipy() @ x
+        assert np.linalg.norm(r) <= 1.01e-8 * np.linalg.norm(system.b)
+    system, x0 = systems[2]
+    solver.reset()
+    x_reset, it_reset, _ = solver(system, x0, 1e-8, 500)
+    x_fresh, it_fresh, _ = SACGSolver(s.n, reuse=3)(system, x0, 1e-8, 500)
+    assert solver.builds == 2
+    assert it_reset == it_fresh and np.array_equal(x_reset, x_fresh)
+
+
+def test_resumed_run_matches_uninterrupted_run_after_reset():
+    """Uninterrupted: 25 steps, reset the caches at step 10. Resumed: a copy of the state at step
+    10 continued by a new stepper. Same arrays, bit for bit (the reset is what makes it so:
+    the hierarchy cycle restarts at the checkpoint in both)."""
+    sim = setup(load_scene(scene_path("dam_break"), ["d0=0.01"]))
+    s, prm = sim.state, sim.params
+    st = Stepper(s, prm, sim.bounds.box)
+    _advance(st, s, prm, 10)
+    saved = copy.deepcopy(s)
+    st.solve.reset()
+    st.neighbors.invalidate()
+    _advance(st, s, prm, 15)
+    st_b = Stepper(saved, prm, sim.bounds.box)
+    _advance(st_b, saved, prm, 15)
+    for name in ("x", "z", "u", "w", "p", "n_star", "is_surface"):
+        assert np.array_equal(getattr(s, name), getattr(saved, name)), name
