@@ -101,8 +101,10 @@ def main() -> int:
                   f"load {os.getloadavg()[0]:.2f}")
             for stage, ms in sorted(r["stages_ms"].items(), key=lambda kv: -kv[1]):
                 print(f"    {stage:22s} {ms:8.3f} ms")
-            if "mixture_viscosity" not in r["stages_ms"]:
-                print("    mixture_viscosity      not run (no solid particles)")
+            if not r["counts"].get("solid"):
+                print("    mixture viscosity: not run (no solid particles)")
+            else:
+                print("    mixture viscosity: fused into viscosity_predictor")
     for nt in threads:
         if (0, nt) in results and (1, nt) in results:
             ratio = results[(1, nt)]["us_per_particle_step"] / results[(0, nt)]["us_per_particle_step"]

@@ -1148,9 +1148,12 @@ def _with_fine_level(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, ptr, mid, col, val, diag
     return Bp, Bm, Bc, Bv, Bd, Bdinv, Qc, Qv
 
 
-SA_REUSE = 3  # solves per AMG hierarchy in the stepper (1: rebuild every step). Measured on the
-# 18k dam break: a hierarchy 1 / 2 / 3 steps old costs +1.0 / +2.6 / +3.0 CG iterations
-# (fresh: 9.6), against ~4 ms for a new setup (~0.65 ms per iteration)
+SA_REUSE = 1  # solves per AMG hierarchy in the stepper; 1 = rebuild every step, no cross-step
+# state (the default). Measured with reuse 3 (18k dam break, 1 thread): -4 ms of process CPU
+# per step (26.5 -> 22.6 ms, load ~5) for +0.55 CG iterations per solve; but the solutions then
+# differ at solver-tolerance level, and the noisy two-layer validation moved from 1.025 to
+# 1.063 (top sediment row; band 5%; with reuse 1 and rtol 5e-9 / 2e-8 it gives 1.009 / 1.041,
+# with reuse 3: 1.030 / 1.046 at rtol 5e-9 / 1e-9), so it is opt-in: SACGSolver(n, reuse=3)
 
 
 class SACGSolver:

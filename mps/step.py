@@ -24,7 +24,7 @@ from mps.schemes import SURFACE_COUNT_RATIO
 from mps.terms.collision import COLLISION_DISTANCE_D0, RESTITUTION, apply_collision, collision_impulse
 from mps.terms.density import PairList, particle_number_density
 from mps.terms.divergence import velocity_divergence
-from mps.terms.mixture import mixture_viscosity
+from mps.terms.mixture import mixture_viscous_acceleration
 from mps.terms.predictor import explicit_predictor, gravity_predictor
 from mps.terms.pressure_gradient import pressure_correction, pressure_gradient_pairs
 from mps.terms.source import mixed_source, pnd_source
@@ -88,12 +88,13 @@ class Stepper:
         nl.ensure_valid(s.x, s.z)
         clock.lap("neighbors")
         if prm.has_viscosity:
-            if prm.has_solid:  # eqs. (12)-(14): nu_mix from the local concentration
-                mixture_viscosity(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_lap, prm.nu,
-                                  prm.rho_solid / prm.rho_liquid, s.nu)
-                clock.lap("mixture_viscosity")
-            viscous_acceleration(s.x, s.z, s.u, s.w, s.kind, nl.nbr, nl.count, prm.re_lap,
-                                 prm.lap_coef_visc, s.nu, s.ax, s.az)
+            if prm.has_solid:  # eqs. (12)-(14): nu_mix from the local concentration, and eq. (11), one pass
+                mixture_viscous_acceleration(s.x, s.z, s.u, s.w, s.kind, nl.nbr, nl.count, prm.re_lap,
+                                             prm.lap_coef_visc, prm.nu, prm.rho_solid / prm.rho_liquid, s.nu,
+                                             s.ax, s.az)
+            else:
+                viscous_acceleration(s.x, s.z, s.u, s.w, s.kind, nl.nbr, nl.count, prm.re_lap,
+                                     prm.lap_coef_visc, s.nu, s.ax, s.az)
             explicit_predictor(s.x, s.z, s.u, s.w, s.kind, s.ax, s.az, 0.0, -prm.gravity, dt)
         else:
             gravity_predictor(s.x, s.z, s.u, s.w, s.kind, 0.0, -prm.gravity, dt)

@@ -36,3 +36,42 @@ def mixture_viscosity(x, z, kind, nbr, count, re, nu, density_ratio, nu_out):
                 solid += wij
         c = solid / total if total > 0.0 else (1.0 if kind[i] == KIND_SOLID else 0.0)
         nu_out[i] = nu / np.sqrt(1.0 + density_ratio * c)
+
+
+@njit(cache=True, parallel=True)
+def mixture_viscous_acceleration(x, z, u, w, kind, nbr, count, re, lap_coef, nu, density_ratio, nu_out, au, aw):
+    """``mixture_viscosity`` and :func:`mps.terms.viscosity.viscous_acceleration` in one pass
+    over the neighbours (both use re_lap at the same positions, and eq. 11 at particle i needs
+    only its own nu_mix,i):
+
+        c_i = sum_j delta_sj w_ij / sum_j w_ij  (eqs. 13-14, liquid and solid j),
+        nu_i = nu / sqrt(1 + (rho_s / rho_l) c_i)  (eq. 12),
+        a_i = nu_i (2 D0 / (n0 lambda)) sum_j (u_j - u_i) w_ij  (eqs. 7, 11, every j).
+
+    Same sums in the same order as the two kernels: bit-identical nu_out, au, aw."""
+    r2_cut = re * re * (1.0 + R2_MARGIN)
+    for i in prange(x.shape[0]):
+        if kind[i] > KIND_SOLID:
+            continue
+        solid = 0.0
+        total = 0.0
+        su = 0.0
+        sw = 0.0
+        for k in range(count[i]):
+            j = nbr[i, k]
+            r2 = (x[j] - x[i]) ** 2 + (z[j] - z[i]) ** 2
+            if not r2 < r2_cut:  # w = 0 for certain (mps.weight.R2_MARGIN): adds exact zeros
+                continue
+            wij = weight(np.sqrt(r2), re)
+            if kind[j] <= KIND_SOLID:  # eq. (13): fluid neighbours only
+                total += wij
+                if kind[j] == KIND_SOLID:
+                    solid += wij
+            if wij > 0.0:  # eq. (7) over every neighbour (walls and dummies: u = 0)
+                su += (u[j] - u[i]) * wij
+                sw += (w[j] - w[i]) * wij
+        c = solid / total if total > 0.0 else (1.0 if kind[i] == KIND_SOLID else 0.0)
+        nu_i = nu / np.sqrt(1.0 + density_ratio * c)
+        nu_out[i] = nu_i
+        au[i] = nu_i * lap_coef * su
+        aw[i] = nu_i * lap_coef * sw

@@ -71,7 +71,7 @@ def test_pair_list_gives_the_reference_pnd_ppe_and_gradient_bit_for_bit(moving):
 
 def test_reused_hierarchy_meets_rtol_and_reset_rebuilds(moving):
     s, prm, st = moving
-    assert isinstance(st.solve, SACGSolver) and st.solve.reuse > 1
+    assert isinstance(st.solve, SACGSolver)
     solver = SACGSolver(s.n, reuse=3)
     systems = []
     for _ in range(3):  # three consecutive steps' systems
@@ -102,18 +102,20 @@ def test_reused_hierarchy_meets_rtol_and_reset_rebuilds(moving):
 
 
 def test_resumed_run_matches_uninterrupted_run_after_reset():
-    """Uninterrupted: 25 steps, reset the caches at step 10. Resumed: a copy of the state at step
+    """With hierarchy reuse on. Uninterrupted: 25 steps, reset the caches at step 10. Resumed: a copy of the state at step
     10 continued by a new stepper. Same arrays, bit for bit (the reset is what makes it so:
     the hierarchy cycle restarts at the checkpoint in both)."""
     sim = setup(load_scene(scene_path("dam_break"), ["d0=0.01"]))
     s, prm = sim.state, sim.params
     st = Stepper(s, prm, sim.bounds.box)
+    st.solve.reuse = 3  # opt-in hierarchy reuse: the cross-step state that reset() must drop
     _advance(st, s, prm, 10)
     saved = copy.deepcopy(s)
     st.solve.reset()
     st.neighbors.invalidate()
     _advance(st, s, prm, 15)
     st_b = Stepper(saved, prm, sim.bounds.box)
+    st_b.solve.reuse = 3
     _advance(st_b, saved, prm, 15)
     for name in ("x", "z", "u", "w", "p", "n_star", "is_surface"):
         assert np.array_equal(getattr(s, name), getattr(saved, name)), name
