@@ -899,21 +899,112 @@ def _gs_backward_dot(ptr, col, val, dinv, f, x):
     return fx
 
 
+HALF_ELL_WIDTH = 6  # interior rows of the MPS PPE: 6 strictly-lower and 6 strictly-upper entries
+
+
 @njit(cache=True)
-def _gs_backward_dot_ell(ecol, evals, ptr, col, val, dinv, f, x):
-    """``_gs_backward_dot`` with the rows' heads in ELL form (``_ell_head``)."""
-    w = ecol.shape[1]
+def _ell_halves(ptr, mid, col, val, w, lcol, lval, ucol, uval):
+    """Fixed-width heads of the strictly-lower and strictly-upper ranges of each split-CSR row:
+    the first ``w`` entries of [ptr[i], mid[i]) go to lcol[i, :], lval[i, :], those of
+    [mid[i], ptr[i + 1]) to ucol, uval (padding: column i, value 0); the rest stays in the CSR
+    at [ptr[i] + w, mid[i]) and [mid[i] + w, ptr[i + 1]). Every sweep of the finest level then
+    runs loops of one trip count (ELLPACK/hybrid; Bell & Garland, SC 2009), and visits a row's
+    entries in the split-CSR order (lower, then upper), so its sums are those of the CSR loops
+    plus exact zeros."""
+    for i in range(lcol.shape[0]):
+        s = ptr[i]
+        m = mid[i] - s
+        for t in range(w):
+            if t < m:
+                lcol[i, t] = col[s + t]
+                lval[i, t] = val[s + t]
+            else:
+                lcol[i, t] = i
+                lval[i, t] = 0.0
+        s = mid[i]
+        m = ptr[i + 1] - s
+        for t in range(w):
+            if t < m:
+                ucol[i, t] = col[s + t]
+                uval[i, t] = val[s + t]
+            else:
+                ucol[i, t] = i
+                uval[i, t] = 0.0
+
+
+@njit(cache=True, inline="always")
+def _lower_sum(lcol, lval, ptr, mid, col, val, x, i, s):
+    """s - sum_{j<i} a_ij x_j over row i's lower head (ELL) and tail (CSR), in CSR order."""
+    w = lcol.shape[1]
+    for t in range(w):
+        s -= lval[i, t] * x[lcol[i, t]]
+    for k in range(ptr[i] + w, mid[i]):
+        s -= val[k] * x[col[k]]
+    return s
+
+
+@njit(cache=True, inline="always")
+def _upper_sum(ucol, uval, ptr, mid, col, val, x, i, s):
+    """s - sum_{j>i} a_ij x_j over row i's upper head (ELL) and tail (CSR), in CSR order."""
+    w = ucol.shape[1]
+    for t in range(w):
+        s -= uval[i, t] * x[ucol[i, t]]
+    for k in range(mid[i] + w, ptr[i + 1]):
+        s -= val[k] * x[col[k]]
+    return s
+
+
+@njit(cache=True)
+def _gs_forward_zero_ell(lcol, lval, ptr, mid, col, val, dinv, f, x):
+    """``_gs_forward_zero`` over the ELL halves (``_ell_halves``); x must hold finite values
+    (the padding reads x_i times zero)."""
+    for i in range(dinv.shape[0]):
+        x[i] = _lower_sum(lcol, lval, ptr, mid, col, val, x, i, f[i]) * dinv[i]
+
+
+@njit(cache=True)
+def _restrict_after_forward_ell(ucol, uval, ptr, mid, col, val, x, pcol, pval, fc):
+    """``_restrict_after_forward`` (fc = P^T r, r = -U x) over the upper ELL half."""
+    fc[:] = 0.0
+    w = pcol.shape[1]
+    for i in range(x.shape[0]):
+        s = _upper_sum(ucol, uval, ptr, mid, col, val, x, i, 0.0)
+        for t in range(w):
+            fc[pcol[i, t]] += pval[i, t] * s
+
+
+@njit(cache=True)
+def _gs_backward_dot_halves(lcol, lval, ucol, uval, ptr, mid, col, val, dinv, f, x):
+    """``_gs_backward_dot`` over the ELL halves: x_i = (f_i - sum_{j!=i} a_ij x_j) / a_ii,
+    i = n-1..0, returns f . x."""
     fx = 0.0
     for i in range(dinv.shape[0] - 1, -1, -1):
-        s = f[i]
-        for t in range(w):
-            s -= evals[i, t] * x[ecol[i, t]]
-        for k in range(ptr[i] + w, ptr[i + 1]):
-            s -= val[k] * x[col[k]]
+        s = _lower_sum(lcol, lval, ptr, mid, col, val, x, i, f[i])
+        s = _upper_sum(ucol, uval, ptr, mid, col, val, x, i, s)
         xi = s * dinv[i]
         x[i] = xi
         fx += xi * f[i]
     return fx
+
+
+@njit(cache=True)
+def _spmv_dot_halves(lcol, lval, ucol, uval, ptr, mid, col, val, diag, v, out):
+    """out = A v over the ELL halves (CSR order: diagonal, lower, upper); returns v . out."""
+    w = lcol.shape[1]
+    s2 = 0.0
+    for i in range(diag.shape[0]):
+        s = diag[i] * v[i]
+        for t in range(w):
+            s += lval[i, t] * v[lcol[i, t]]
+        for k in range(ptr[i] + w, mid[i]):
+            s += val[k] * v[col[k]]
+        for t in range(w):
+            s += uval[i, t] * v[ucol[i, t]]
+        for k in range(mid[i] + w, ptr[i + 1]):
+            s += val[k] * v[col[k]]
+        out[i] = s
+        s2 += s * v[i]
+    return s2
 
 
 @njit(cache=True)
@@ -933,18 +1024,22 @@ def _chol_solve(a, f, x):
 
 
 @njit(cache=True)
-def _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ecol, evals, F, X, r, z):
+def _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ell, F, X, r, z):
     """z = B r, one symmetric V(1,1)-cycle: forward Gauss-Seidel from zero before the coarse
     correction, backward Gauss-Seidel after it (so B is symmetric positive definite and may
     precondition CG; Briggs, Henson & McCormick, A Multigrid Tutorial, 2000, ch. 3 and 8).
     Coarsest level: dense Cholesky, or symmetric Gauss-Seidel sweeps when too large.
-    The finest level's backward sweep uses the ELL heads (ecol, evals). Returns r . z."""
+    The finest level's sweeps use its ELL halves ``ell = (lcol, lval, ucol, uval)``
+    (``_ell_halves``; z must hold finite values). Returns r . z."""
+    lcol, lval, ucol, uval = ell
     nlev = len(Ap)
     for l in range(nlev - 1):
-        f = r if l == 0 else F[l]
-        x = z if l == 0 else X[l]
-        _gs_forward_zero(Ap[l], Am[l], Ac[l], Av[l], Adinv[l], f, x)
-        _restrict_after_forward(Ap[l], Am[l], Ac[l], Av[l], x, Pc[l], Pv[l], F[l + 1])
+        if l == 0:
+            _gs_forward_zero_ell(lcol, lval, Ap[0], Am[0], Ac[0], Av[0], Adinv[0], r, z)
+            _restrict_after_forward_ell(ucol, uval, Ap[0], Am[0], Ac[0], Av[0], z, Pc[0], Pv[0], F[1])
+        else:
+            _gs_forward_zero(Ap[l], Am[l], Ac[l], Av[l], Adinv[l], F[l], X[l])
+            _restrict_after_forward(Ap[l], Am[l], Ac[l], Av[l], X[l], Pc[l], Pv[l], F[l + 1])
     lc = nlev - 1
     if lc == 0:
         fc = r
@@ -969,7 +1064,7 @@ def _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ecol, evals, F, X, r, z):
         _prolong_add(Pc[l], Pv[l], X[l + 1], X[l])
         _gs_backward(Ap[l], Ac[l], Av[l], Adinv[l], F[l], X[l])
     _prolong_add(Pc[0], Pv[0], X[1], z)
-    return _gs_backward_dot_ell(ecol, evals, Ap[0], Ac[0], Av[0], Adinv[0], r, z)
+    return _gs_backward_dot_halves(lcol, lval, ucol, uval, Ap[0], Am[0], Ac[0], Av[0], Adinv[0], r, z)
 
 
 @njit(cache=True)
@@ -987,18 +1082,22 @@ def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter):
     """CG (Saad 2003, alg. 9.1) preconditioned by the AMG V-cycle ``_vcycle``, in one jitted
     loop with fused updates; stops on the recursive residual, then checks the true one and
     restarts from x if they disagree."""
-    ptr, col, val, diag = Ap[0], Ac[0], Av[0], Ad[0]
+    ptr, mid, col, val, diag = Ap[0], Am[0], Ac[0], Av[0], Ad[0]
     n = b.shape[0]
-    ecol = np.empty((n, ELL_WIDTH), dtype=np.int32)
-    evals = np.empty((n, ELL_WIDTH))
-    _ell_head(ptr, col, val, ELL_WIDTH, ecol, evals)
+    w = HALF_ELL_WIDTH
+    lcol = np.empty((n, w), dtype=np.int32)
+    lval = np.empty((n, w))
+    ucol = np.empty((n, w), dtype=np.int32)
+    uval = np.empty((n, w))
+    _ell_halves(ptr, mid, col, val, w, lcol, lval, ucol, uval)
+    ell = (lcol, lval, ucol, uval)
     F = List()
     X = List()
     for l in range(len(Ap)):
         F.append(np.empty(Ad[l].shape[0]))
         X.append(np.empty(Ad[l].shape[0]))
     r = np.empty(n)
-    z = np.empty(n)
+    z = np.zeros(n)  # finite from the start: the ELL padding reads z_i times zero
     q = np.empty(n)
     aq = np.empty(n)
     bb = 0.0
@@ -1013,11 +1112,11 @@ def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter):
         rr = _residual(ptr, col, val, diag, b, x, r)
         if rr <= tol2 or it >= maxiter or not np.isfinite(rr):
             return it, np.sqrt(rr / bb)
-        rz = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ecol, evals, F, X, r, z)
+        rz = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ell, F, X, r, z)
         q[:] = z
         while it < maxiter:
             it += 1
-            qaq = _spmv_dot_ell(ecol, evals, ptr, col, val, diag, q, aq)
+            qaq = _spmv_dot_halves(lcol, lval, ucol, uval, ptr, mid, col, val, diag, q, aq)
             if not qaq > 0.0:  # breakdown (A not SPD, or NaN): leave to the true residual
                 break
             alpha = rz / qaq
@@ -1029,7 +1128,7 @@ def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter):
                 rr += ri * ri
             if rr <= tol2:
                 break
-            rz_new = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ecol, evals, F, X, r, z)
+            rz_new = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ell, F, X, r, z)
             if rz == 0.0:
                 break
             beta = rz_new / rz
