@@ -754,7 +754,8 @@ def _galerkin(ptr, col, val, diag, pcol, pval, nc):
 
 @njit(cache=True)
 def _dense_cholesky(ptr, col, val, diag):
-    """Dense lower Cholesky factor of a small SPD matrix in split CSR (coarsest AMG level);
+    """Dense Cholesky factor of a small SPD matrix in split CSR (coarsest AMG level): L on and
+    below the diagonal, L^T above it (for ``_chol_solve``);
     a pivot lost to rounding is replaced by the diagonal entry (the preconditioner stays SPD).
 
     L_jj = sqrt(a_jj - sum_{k<j} L_jk^2),  L_ij = (a_ij - sum_{k<j} L_ik L_jk) / L_jj  (i > j),
@@ -788,9 +789,9 @@ def _dense_cholesky(ptr, col, val, diag):
             for k in range(max(first[i], first[j]), j):
                 s -= a[i, k] * a[j, k]
             a[i, j] = s / ljj
-    for i in range(n):
+    for i in range(n):  # the strict upper triangle holds L^T (rows of L^T contiguous for the back solve)
         for j in range(i + 1, n):
-            a[i, j] = 0.0
+            a[i, j] = a[j, i]
     return a
 
 
@@ -1009,7 +1010,8 @@ def _spmv_dot_halves(lcol, lval, ucol, uval, ptr, mid, col, val, diag, v, out):
 
 @njit(cache=True)
 def _chol_solve(a, f, x):
-    """x = (L L^T)^-1 f for the dense lower factor L in a."""
+    """x = (L L^T)^-1 f for the dense factor of ``_dense_cholesky`` (L on and below the diagonal
+    of a, L^T above it): forward L y = f, back L^T x = y, both along rows of a."""
     n = f.shape[0]
     for i in range(n):
         s = f[i]
@@ -1019,7 +1021,7 @@ def _chol_solve(a, f, x):
     for i in range(n - 1, -1, -1):
         s = x[i]
         for k in range(i + 1, n):
-            s -= a[k, i] * x[k]
+            s -= a[i, k] * x[k]  # a[i, k] = L_ki
         x[i] = s / a[i, i]
 
 
