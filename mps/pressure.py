@@ -31,8 +31,6 @@ optional compressibility kappa on the diagonal (zero in the ``paper`` scheme).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from numba import njit, prange
 
@@ -154,6 +152,73 @@ def _fill_rows_pairs(kind, rho, source, row_of, pair_j, pair_w, pair_count, lap_
         b[r] = source[i]
 
 
+@njit(cache=True, parallel=True)
+def _split_sizes_pairs(kind, row_of, pair_j, pair_w, pair_count, lower, upper):
+    """Per row: how many off-diagonal entries of ``_fill_split_pairs`` fall below (column <
+    row) and above the diagonal."""
+    for i in prange(kind.shape[0]):
+        r = row_of[i]
+        if r < 0:
+            continue
+        lo = 0
+        up = 0
+        for k in range(pair_count[i]):
+            c = row_of[pair_j[i, k]]
+            if c >= 0 and pair_w[i, k] > 0.0:
+                if c < r:
+                    lo += 1
+                else:
+                    up += 1
+        lower[r] = lo
+        upper[r] = up
+
+
+@njit(cache=True)
+def _split_prefix(lower, upper, m, ptr, mid):
+    """ptr/mid of the split CSR from the per-row counts; returns the off-diagonal count."""
+    ptr[0] = 0
+    for r in range(m):
+        mid[r] = ptr[r] + lower[r]
+        ptr[r + 1] = mid[r] + upper[r]
+    return ptr[m]
+
+
+@njit(cache=True, parallel=True)
+def _fill_split_pairs(kind, rho, source, row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
+                      ptr, mid, col, val, diag, b, particle_of_row):
+    """``_fill_rows_pairs`` straight into split CSR: the entries A_ij = -c f_ij w_ij of row i
+    with column < row go to [ptr, mid), the others to [mid, ptr + 1), each part in pair order,
+    A_ii = c sum_j f_ij w_ij (+ kappa) to diag: exactly what ``_split_csr`` makes of the CSR
+    of ``_fill_rows_pairs``."""
+    for i in prange(kind.shape[0]):
+        r = row_of[i]
+        if r < 0:
+            continue
+        particle_of_row[r] = i
+        lo = ptr[r]
+        up = mid[r]
+        d = 0.0
+        for k in range(pair_count[i]):
+            j = pair_j[i, k]
+            wij = pair_w[i, k]
+            if kind[j] == KIND_DUMMY or not wij > 0.0:
+                continue
+            a = lap_coef * _pair_inverse_density(rho, kind, i, j) * wij  # c f_ij w_ij
+            d += a
+            c = row_of[j]
+            if c >= 0:
+                if c < r:
+                    col[lo] = c
+                    val[lo] = -a
+                    lo += 1
+                else:
+                    col[up] = c
+                    val[up] = -a
+                    up += 1
+        diag[r] = d + compressibility
+        b[r] = source[i]
+
+
 @njit(cache=True)
 def _prefix(row_size, m, indptr):
     indptr[0] = 0
@@ -162,19 +227,55 @@ def _prefix(row_size, m, indptr):
     return indptr[m]
 
 
-@dataclass
 class PPESystem:
-    """A ``m x m`` CSR system (views into reusable buffers) and its particle map."""
+    """A ``m x m`` system (views into reusable buffers) and its particle map ``particle_of_row``.
 
-    indptr: np.ndarray
-    indices: np.ndarray
-    data: np.ndarray
-    b: np.ndarray
-    particle_of_row: np.ndarray
+    The matrix is held as CSR (``indptr``, ``indices``, ``data``), or as the split CSR the numba
+    solvers use (``split = (ptr, mid, col, val, diag)``, see "Solvers" below) when it was
+    assembled straight into that form (:meth:`PPEAssembler.assemble_pairs` with
+    ``split=True``); the CSR of such a system is then built on first access (rows: diagonal,
+    then the split row), so every consumer of ``indptr``/``indices``/``data`` still works."""
+
+    def __init__(self, indptr, indices, data, b, particle_of_row, split=None):
+        self._csr = None if indptr is None else (indptr, indices, data)
+        self.b = b
+        self.particle_of_row = particle_of_row
+        self.split = split
 
     @property
     def m(self) -> int:
         return len(self.b)
+
+    def _csr_arrays(self):
+        if self._csr is None:
+            ptr, _mid, col, val, diag = self.split
+            m = self.m
+            rows = np.arange(m)
+            lengths = np.diff(ptr[: m + 1]).astype(np.int64) + 1
+            indptr = np.zeros(m + 1, dtype=np.int64)
+            np.cumsum(lengths, out=indptr[1:])
+            indices = np.empty(indptr[m], dtype=np.int64)
+            data = np.empty(indptr[m])
+            indices[indptr[:-1]] = rows
+            data[indptr[:-1]] = diag
+            off = np.ones(indptr[m], dtype=bool)
+            off[indptr[:-1]] = False
+            indices[off] = col[: ptr[m]]
+            data[off] = val[: ptr[m]]
+            self._csr = (indptr, indices, data)
+        return self._csr
+
+    @property
+    def indptr(self) -> np.ndarray:
+        return self._csr_arrays()[0]
+
+    @property
+    def indices(self) -> np.ndarray:
+        return self._csr_arrays()[1]
+
+    @property
+    def data(self) -> np.ndarray:
+        return self._csr_arrays()[2]
 
     def to_scipy(self):
         """An independent scipy CSR copy: scipy may sort indices in place, which must never
@@ -212,9 +313,14 @@ class PPEAssembler:
                          self.particle_of_row[:m])
 
     def assemble_pairs(self, kind, rho, source, is_surface, pair_j, pair_w, pair_count, lap_coef,
-                       compressibility=0.0) -> PPESystem:
+                       compressibility=0.0, split=False) -> PPESystem:
         """:meth:`assemble` from the PND pair list of :func:`mps.terms.density.pnd_and_pairs`
-        (weights for re = re_pnd, so only when the PPE radius is re_pnd): the same system."""
+        (weights for re = re_pnd, so only when the PPE radius is re_pnd): the same system.
+        ``split=True`` assembles straight into the split CSR of the numba solvers (no CSR pass,
+        no conversion; the CSR is built only if asked for, :class:`PPESystem`)."""
+        if split:
+            return self._assemble_split(kind, rho, source, is_surface, pair_j, pair_w, pair_count, lap_coef,
+                                        compressibility)
         m = number_rows(kind, is_surface, self.row_of)
         _row_sizes_pairs(kind, self.row_of, pair_j, pair_w, pair_count, self.row_size)
         nnz = _prefix(self.row_size, m, self.indptr)
@@ -225,6 +331,29 @@ class PPEAssembler:
                          self.indptr, self.indices, self.data, self.b, self.particle_of_row)
         return PPESystem(self.indptr[: m + 1], self.indices[:nnz], self.data[:nnz], self.b[:m],
                          self.particle_of_row[:m])
+
+    def _assemble_split(self, kind, rho, source, is_surface, pair_j, pair_w, pair_count, lap_coef,
+                        compressibility) -> PPESystem:
+        if not hasattr(self, "s_ptr"):
+            n = len(self.row_of)
+            self.s_ptr = np.empty(n + 1, dtype=np.int32)
+            self.s_mid = np.empty(n, dtype=np.int32)
+            self.s_lower = np.empty(n, dtype=np.int32)
+            self.s_upper = np.empty(n, dtype=np.int32)
+            self.s_diag = np.empty(n)
+            self.s_col = np.empty(0, dtype=np.int32)
+            self.s_val = np.empty(0)
+        m = number_rows(kind, is_surface, self.row_of)
+        _split_sizes_pairs(kind, self.row_of, pair_j, pair_w, pair_count, self.s_lower, self.s_upper)
+        off = _split_prefix(self.s_lower, self.s_upper, m, self.s_ptr, self.s_mid)
+        if off + 1 > len(self.s_val):
+            self.s_col = np.empty(int(off * 1.3) + 1, dtype=np.int32)
+            self.s_val = np.empty(int(off * 1.3) + 1)
+        _fill_split_pairs(kind, rho, source, self.row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
+                          self.s_ptr, self.s_mid, self.s_col, self.s_val, self.s_diag, self.b, self.particle_of_row)
+        split = (self.s_ptr[: m + 1], self.s_mid[:m], self.s_col[: max(off, 1)], self.s_val[: max(off, 1)],
+                 self.s_diag[:m])
+        return PPESystem(None, None, None, self.b[:m], self.particle_of_row[:m], split=split)
 
 
 @njit(cache=True, parallel=True)
@@ -291,7 +420,9 @@ def _split_csr(indptr, indices, data, ptr, mid, col, val, diag):
 
 
 def _split(system: PPESystem):
-    """Split CSR arrays (int32 columns) of the system's matrix."""
+    """Split CSR arrays (int32 columns) of the system's matrix (as assembled, if it was)."""
+    if system.split is not None:
+        return system.split
     m = system.m
     nnz = len(system.data)
     ptr = np.empty(m + 1, dtype=np.int32)
@@ -1361,6 +1492,8 @@ def solve_amg_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations:
     x = ml.solve(system.b, x0=x0, tol=rtol, maxiter=max_iterations, accel="cg", residuals=residuals)
     return x, max(len(residuals) - 1, 0), _true_residual(system, x)
 
+
+SPLIT_CSR_SOLVERS = frozenset({"cg", "dic_cg", "mic_cg", "sa_cg"})  # take the split CSR as assembled
 
 SOLVERS = {
     "cg": solve_cg,

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from mps.model import courant_dt
-from mps.pressure import PPEAssembler, SACGSolver
+from mps.pressure import PPEAssembler, SACGSolver, _split
 from mps.run import setup
 from mps.scene import load_scene
 from mps.step import Stepper
@@ -58,6 +58,13 @@ def test_pair_list_gives_the_reference_pnd_ppe_and_gradient_bit_for_bit(moving):
     new = PPEAssembler(s.n).assemble_pairs(s.kind, s.rho, b, surf, pl.j, pl.w, pl.count, prm.lap_coef_pnd)
     for name in ("indptr", "indices", "data", "b", "particle_of_row"):
         assert np.array_equal(getattr(ref, name), getattr(new, name)), name
+    ref_split = [a.copy() for a in _split(ref)]
+    direct = PPEAssembler(s.n).assemble_pairs(s.kind, s.rho, b, surf, pl.j, pl.w, pl.count, prm.lap_coef_pnd,
+                                              split=True)
+    for a_ref, a_new in zip(ref_split, _split(direct)):  # assembled straight into split CSR: the same
+        assert np.array_equal(a_ref, a_new)
+    assert np.array_equal(direct.b, ref.b) and np.array_equal(direct.particle_of_row, ref.particle_of_row)
+    assert abs(direct.to_scipy() - ref.to_scipy()).max() == 0.0  # its CSR, built on demand
     for use_min in (True, False):
         for pairwise in (True, False):
             a_ref = np.zeros((2, s.n))
