@@ -9,7 +9,7 @@ process holds a core, so run this on an idle machine. The process CPU time per s
 next to the wall time: on a shared machine it is the steadier figure of the single-thread
 cases (it leaves out time spent waiting for a core), and the load average is printed too.
 
-    python benchmarks/bench_step.py [--steps 100] [--quick]
+    python benchmarks/bench_step.py [--steps 100] [--threads 1,2] [--cases 0,1,2] [--quick]
 """
 
 from __future__ import annotations
@@ -75,6 +75,7 @@ def main() -> int:
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     ap.add_argument("--quick", action="store_true", help="only the 18k dam break, 1 thread, 30 steps")
+    ap.add_argument("--cases", default=None, help="comma-separated case numbers (0: 18k, 1: 70k, 2: landslide)")
     args = ap.parse_args()
     if args.child:
         case = CASES[int(args.child[0])]
@@ -82,6 +83,8 @@ def main() -> int:
         return 0
     threads = [1] if args.quick else [int(t) for t in args.threads.split(",")]
     cases = [0] if args.quick else range(len(CASES))
+    if args.cases:
+        cases = [int(k) for k in args.cases.split(",")]
     steps = 30 if args.quick else args.steps
     results = {}
     for nt in threads:

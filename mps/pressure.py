@@ -769,10 +769,37 @@ def _prolongator(ptr, col, val, diag, agg, nc, omega):
 
 
 @njit(cache=True)
+def _transpose_ell(pcol, pval, nc):
+    """R = P^T as a CSR of nc rows (rptr, rrow, rval), by counting sort: each row's entries in
+    ascending fine row, without the zero padding of the ELL rows of P (a zero weight adds
+    exact zeros, to entries that its row's first column has anyway)."""
+    n = pcol.shape[0]
+    w = pcol.shape[1]
+    rptr = np.zeros(nc + 1, dtype=np.int64)
+    for i in range(n):
+        for t in range(w):
+            if pval[i, t] != 0.0:
+                rptr[pcol[i, t] + 1] += 1
+    for c in range(nc):
+        rptr[c + 1] += rptr[c]
+    fill = rptr[:nc].copy()
+    rrow = np.empty(max(rptr[nc], 1), dtype=np.int32)
+    rval = np.empty(max(rptr[nc], 1))
+    for i in range(n):
+        for t in range(w):
+            if pval[i, t] != 0.0:
+                c = pcol[i, t]
+                rrow[fill[c]] = i
+                rval[fill[c]] = pval[i, t]
+                fill[c] += 1
+    return rptr, rrow, rval
+
+
+@njit(cache=True)
 def _galerkin(ptr, col, val, diag, pcol, pval, nc):
     """Coarse operator A_c = P^T A P in split CSR, P in ELL form: first AP row by row (marker
     accumulator), then A_c row c = sum_{i in P^T row c} P_ic (AP)_i through the transpose of
-    P. Returns (cptr, cmid, ccol, cval, cdiag)."""
+    P. Returns (cptr, cmid, ccol, cval, cdiag) and R = P^T (``_transpose_ell``)."""
     n = diag.shape[0]
     w = pcol.shape[1]
     mark = np.full(nc, -1, dtype=np.int32)
@@ -813,25 +840,7 @@ def _galerkin(ptr, col, val, diag, pcol, pval, nc):
                     qval[e] = a * pval[j, t]
                     e += 1
         qptr[i + 1] = e
-    # R = P^T (CSR of nc rows) by counting sort, without the zero padding of the ELL rows
-    # (a zero weight would add exact zeros to entries that its row's first column has anyway)
-    rptr = np.zeros(nc + 1, dtype=np.int64)
-    for i in range(n):
-        for t in range(w):
-            if pval[i, t] != 0.0:
-                rptr[pcol[i, t] + 1] += 1
-    for c in range(nc):
-        rptr[c + 1] += rptr[c]
-    fill = rptr[:nc].copy()
-    rrow = np.empty(n * w, dtype=np.int32)
-    rval = np.empty(n * w)
-    for i in range(n):
-        for t in range(w):
-            if pval[i, t] != 0.0:
-                c = pcol[i, t]
-                rrow[fill[c]] = i
-                rval[fill[c]] = pval[i, t]
-                fill[c] += 1
+    rptr, rrow, rval = _transpose_ell(pcol, pval, nc)
     # A_c = R (AP)
     cap = 0
     for c in range(nc):
@@ -880,7 +889,7 @@ def _galerkin(ptr, col, val, diag, pcol, pval, nc):
                 cval[e] = tval[u]
                 e += 1
         cptr[c + 1] = e
-    return cptr, cmid, ccol[:e], cval[:e], cdiag
+    return cptr, cmid, ccol[:e], cval[:e], cdiag, rptr, rrow, rval
 
 
 @njit(cache=True)
@@ -931,7 +940,8 @@ def _amg_setup(ptr, mid, col, val, diag, theta, omega, max_coarse, max_levels):
     """Smoothed-aggregation AMG hierarchy (Vanek, Mandel & Brezina 1996) of a split-CSR SPD
     matrix: aggregate (``_aggregate``), smooth the prolongator (``_prolongator``), Galerkin
     coarse operator (``_galerkin``), until a level has <= max_coarse rows or stops shrinking;
-    the coarsest level is factored densely. Returns numba typed lists, one entry per level."""
+    the coarsest level is factored densely. Returns numba typed lists, one entry per level
+    (P in ELL form and R = P^T in CSR, one per coarse level), and the dense factor."""
     Ap = List()
     Am = List()
     Ac = List()
@@ -940,6 +950,9 @@ def _amg_setup(ptr, mid, col, val, diag, theta, omega, max_coarse, max_levels):
     Adinv = List()
     Pc = List()
     Pv = List()
+    Rp = List()
+    Rr = List()
+    Rv = List()
     Ap.append(ptr)
     Am.append(mid)
     Ac.append(col)
@@ -954,12 +967,15 @@ def _amg_setup(ptr, mid, col, val, diag, theta, omega, max_coarse, max_levels):
         if nc == 0 or nc > 0.8 * n:
             break
         pcol, pval = _prolongator(p, c, v, d, agg, nc, omega)
-        cptr, cmid, ccol, cval, cdiag = _galerkin(p, c, v, d, pcol, pval, nc)
+        cptr, cmid, ccol, cval, cdiag, rptr, rrow, rval = _galerkin(p, c, v, d, pcol, pval, nc)
         for i in range(nc):  # an empty coarse function (cannot happen for SPD A): identity row
             if cdiag[i] <= 0.0:
                 cdiag[i] = 1.0
         Pc.append(pcol)
         Pv.append(pval)
+        Rp.append(rptr)
+        Rr.append(rrow)
+        Rv.append(rval)
         Ap.append(cptr)
         Am.append(cmid)
         Ac.append(ccol)
@@ -968,7 +984,7 @@ def _amg_setup(ptr, mid, col, val, diag, theta, omega, max_coarse, max_levels):
         Adinv.append(1.0 / cdiag)
         n = nc
     chol = _dense_cholesky(Ap[-1], Ac[-1], Av[-1], Ad[-1]) if n <= 4 * max_coarse else np.zeros((0, 0))
-    return Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol
+    return Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, Rp, Rr, Rv, chol
 
 
 @njit(cache=True)
@@ -983,17 +999,21 @@ def _gs_forward_zero(ptr, mid, col, val, dinv, f, x):
 
 
 @njit(cache=True)
-def _restrict_after_forward(ptr, mid, col, val, x, pcol, pval, fc):
-    """fc = P^T r with r = f - A x right after ``_gs_forward_zero`` (then r = -U x: the
-    upper ranges only); scatter form of the restriction, P in ELL form."""
-    fc[:] = 0.0
-    w = pcol.shape[1]
+def _restrict_gather(ptr, mid, col, val, x, rptr, rrow, rval, res, fc):
+    """fc = P^T r with r = f - A x right after ``_gs_forward_zero`` (then r = -U x, the upper
+    ranges only), in gather form through R = P^T: res = r first, then fc_c = sum_i R_ci res_i
+    over R's row c in ascending i - the order in which the scatter form adds them, so the same
+    sums, without its chains of read-modify-writes on fc."""
     for i in range(x.shape[0]):
         s = 0.0
         for k in range(mid[i], ptr[i + 1]):
             s -= val[k] * x[col[k]]
-        for t in range(w):
-            fc[pcol[i, t]] += pval[i, t] * s
+        res[i] = s
+    for c in range(fc.shape[0]):
+        s = 0.0
+        for t in range(rptr[c], rptr[c + 1]):
+            s += rval[t] * res[rrow[t]]
+        fc[c] = s
 
 
 @njit(cache=True)
@@ -1087,22 +1107,23 @@ def _upper_sum(ucol, uval, ptr, mid, col, val, x, i, s):
 
 
 @njit(cache=True)
+def _restrict_gather_ell(ucol, uval, ptr, mid, col, val, x, rptr, rrow, rval, res, fc):
+    """``_restrict_gather`` over the upper ELL half of the finest level."""
+    for i in range(x.shape[0]):
+        res[i] = _upper_sum(ucol, uval, ptr, mid, col, val, x, i, 0.0)
+    for c in range(fc.shape[0]):
+        s = 0.0
+        for t in range(rptr[c], rptr[c + 1]):
+            s += rval[t] * res[rrow[t]]
+        fc[c] = s
+
+
+@njit(cache=True)
 def _gs_forward_zero_ell(lcol, lval, ptr, mid, col, val, dinv, f, x):
     """``_gs_forward_zero`` over the ELL halves (``_ell_halves``); x must hold finite values
     (the padding reads x_i times zero)."""
     for i in range(dinv.shape[0]):
         x[i] = _lower_sum(lcol, lval, ptr, mid, col, val, x, i, f[i]) * dinv[i]
-
-
-@njit(cache=True)
-def _restrict_after_forward_ell(ucol, uval, ptr, mid, col, val, x, pcol, pval, fc):
-    """``_restrict_after_forward`` (fc = P^T r, r = -U x) over the upper ELL half."""
-    fc[:] = 0.0
-    w = pcol.shape[1]
-    for i in range(x.shape[0]):
-        s = _upper_sum(ucol, uval, ptr, mid, col, val, x, i, 0.0)
-        for t in range(w):
-            fc[pcol[i, t]] += pval[i, t] * s
 
 
 @njit(cache=True)
@@ -1157,7 +1178,7 @@ def _chol_solve(a, f, x):
 
 
 @njit(cache=True)
-def _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ell, F, X, r, z):
+def _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, Rp, Rr, Rv, chol, ell, F, X, W, r, z):
     """z = B r, one symmetric V(1,1)-cycle: forward Gauss-Seidel from zero before the coarse
     correction, backward Gauss-Seidel after it (so B is symmetric positive definite and may
     precondition CG; Briggs, Henson & McCormick, A Multigrid Tutorial, 2000, ch. 3 and 8).
@@ -1169,10 +1190,10 @@ def _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ell, F, X, r, z):
     for l in range(nlev - 1):
         if l == 0:
             _gs_forward_zero_ell(lcol, lval, Ap[0], Am[0], Ac[0], Av[0], Adinv[0], r, z)
-            _restrict_after_forward_ell(ucol, uval, Ap[0], Am[0], Ac[0], Av[0], z, Pc[0], Pv[0], F[1])
+            _restrict_gather_ell(ucol, uval, Ap[0], Am[0], Ac[0], Av[0], z, Rp[0], Rr[0], Rv[0], W[0], F[1])
         else:
             _gs_forward_zero(Ap[l], Am[l], Ac[l], Av[l], Adinv[l], F[l], X[l])
-            _restrict_after_forward(Ap[l], Am[l], Ac[l], Av[l], X[l], Pc[l], Pv[l], F[l + 1])
+            _restrict_gather(Ap[l], Am[l], Ac[l], Av[l], X[l], Rp[l], Rr[l], Rv[l], W[l], F[l + 1])
     lc = nlev - 1
     if lc == 0:
         fc = r
@@ -1211,7 +1232,7 @@ def _gs_forward_full(ptr, col, val, dinv, f, x):
 
 
 @njit(cache=True)
-def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter):
+def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, Rp, Rr, Rv, chol, b, x, rtol, maxiter):
     """CG (Saad 2003, alg. 9.1) preconditioned by the AMG V-cycle ``_vcycle``, in one jitted
     loop with fused updates; stops on the recursive residual, then checks the true one and
     restarts from x if they disagree."""
@@ -1226,9 +1247,11 @@ def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter):
     ell = (lcol, lval, ucol, uval)
     F = List()
     X = List()
+    W = List()  # the residual before restriction, per level
     for l in range(len(Ap)):
         F.append(np.empty(Ad[l].shape[0]))
         X.append(np.empty(Ad[l].shape[0]))
+        W.append(np.empty(Ad[l].shape[0]))
     r = np.empty(n)
     z = np.zeros(n)  # finite from the start: the ELL padding reads z_i times zero
     q = np.empty(n)
@@ -1245,7 +1268,7 @@ def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter):
         rr = _residual(ptr, col, val, diag, b, x, r)
         if rr <= tol2 or it >= maxiter or not np.isfinite(rr):
             return it, np.sqrt(rr / bb)
-        rz = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ell, F, X, r, z)
+        rz = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, Rp, Rr, Rv, chol, ell, F, X, W, r, z)
         q[:] = z
         while it < maxiter:
             it += 1
@@ -1261,7 +1284,7 @@ def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter):
                 rr += ri * ri
             if rr <= tol2:
                 break
-            rz_new = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ell, F, X, r, z)
+            rz_new = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, Rp, Rr, Rv, chol, ell, F, X, W, r, z)
             if rz == 0.0:
                 break
             beta = rz_new / rz
@@ -1331,7 +1354,7 @@ def _row_map(particle_of_row, n_particles):
 
 
 @njit(cache=True)
-def _with_fine_level(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, ptr, mid, col, val, diag, row0_of_particle,
+def _with_fine_level(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, Rp, Rr, Rv, ptr, mid, col, val, diag, row0_of_particle,
                      particle_of_row, P0c, P0v):
     """A hierarchy whose finest level is the current matrix (ptr, mid, col, val, diag) and
     whose coarse levels are those of an earlier one (Ap, ... for levels >= 1). The current
@@ -1367,6 +1390,13 @@ def _with_fine_level(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, ptr, mid, col, val, diag
     Bdinv.append(1.0 / diag)
     Qc.append(pc)
     Qv.append(pv)
+    Sp = List()
+    Sr = List()
+    Sv = List()
+    rptr, rrow, rval = _transpose_ell(pc, pv, Ad[1].shape[0])
+    Sp.append(rptr)
+    Sr.append(rrow)
+    Sv.append(rval)
     for l in range(1, len(Ap)):
         Bp.append(Ap[l])
         Bm.append(Am[l])
@@ -1377,7 +1407,10 @@ def _with_fine_level(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, ptr, mid, col, val, diag
     for l in range(1, len(Pc)):
         Qc.append(Pc[l])
         Qv.append(Pv[l])
-    return Bp, Bm, Bc, Bv, Bd, Bdinv, Qc, Qv
+        Sp.append(Rp[l])
+        Sr.append(Rr[l])
+        Sv.append(Rv[l])
+    return Bp, Bm, Bc, Bv, Bd, Bdinv, Qc, Qv, Sp, Sr, Sv
 
 
 SA_REUSE = 1  # solves per AMG hierarchy in the stepper; 1 = rebuild every step, no cross-step
@@ -1437,9 +1470,9 @@ class SACGSolver:
             return x, 0, 0.0
         ptr, mid, col, val, diag = _split(system)
         if self._row0 is not None and self._age < self.reuse:
-            Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol = self._h
-            hier = _with_fine_level(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, ptr, mid, col, val, diag, self._row0,
-                                    system.particle_of_row, *self._P0) + (chol,)
+            *levels, chol = self._h
+            hier = _with_fine_level(*levels, ptr, mid, col, val, diag, self._row0, system.particle_of_row,
+                                    *self._P0) + (chol,)
             self._age += 1
             it, res = _amg_pcg(*hier, system.b, x, rtol, max_iterations)
             if res <= rtol * (1.0 + 1e-9):
