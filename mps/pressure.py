@@ -371,10 +371,16 @@ def scatter_pressure(sol, particle_of_row, p):
 # end; CG restarts from x if its recursive residual has drifted). Choice by measurement:
 # benchmarks/bench_solvers.py.
 #
-# Storage used by the numba solvers ("split CSR", built once per solve from the assembled
-# CSR): the diagonal in its own array, the off-diagonals with int32 columns and each row
-# ordered strictly-lower first, ``[ptr[i], mid[i])``, then strictly-upper, ``[mid[i],
-# ptr[i + 1])``, so triangular sweeps run over a contiguous range with no branch per entry.
+# Storage used by the numba solvers ("split CSR": assembled directly by the stepper,
+# ``PPEAssembler.assemble_pairs(split=True)``, else built once per solve from the CSR): the
+# diagonal in its own array, the off-diagonals with int32 columns and each row ordered
+# strictly-lower first, ``[ptr[i], mid[i])``, then strictly-upper, ``[mid[i], ptr[i + 1])``,
+# so triangular sweeps run over a contiguous range with no branch per entry.
+#
+# State: ``solve_sa_cg`` and the stepper's ``SACGSolver`` (default ``reuse = 1``) rebuild the
+# AMG hierarchy every solve and carry nothing from one solve to the next except reusable
+# memory (``keep_freed_heap``). ``SACGSolver(reuse > 1)`` caches the hierarchy across steps;
+# its ``reset()`` drops it (call it at restart points).
 # ---------------------------------------------------------------------------------------------
 
 from numba.typed import List  # noqa: E402  (the AMG hierarchy: one array per level)
@@ -771,27 +777,27 @@ def _prolongator(ptr, col, val, diag, agg, nc, omega):
 @njit(cache=True)
 def _transpose_ell(pcol, pval, nc):
     """R = P^T as a CSR of nc rows (rptr, rrow, rval), by counting sort: each row's entries in
-    ascending fine row, without the zero padding of the ELL rows of P (a zero weight adds
-    exact zeros, to entries that its row's first column has anyway)."""
+    ascending fine row (then ELL slot), the zero padding of the ELL rows of P included. (Leaving
+    out zero weights would change no sum, but it would change the sparsity pattern of the
+    coarse operator - a padded row with no aggregate contributes explicit zeros to coarse row
+    0 - and with it the entry order of the next level's prolongator, i.e. rounding.)"""
     n = pcol.shape[0]
     w = pcol.shape[1]
     rptr = np.zeros(nc + 1, dtype=np.int64)
     for i in range(n):
         for t in range(w):
-            if pval[i, t] != 0.0:
-                rptr[pcol[i, t] + 1] += 1
+            rptr[pcol[i, t] + 1] += 1
     for c in range(nc):
         rptr[c + 1] += rptr[c]
     fill = rptr[:nc].copy()
-    rrow = np.empty(max(rptr[nc], 1), dtype=np.int32)
-    rval = np.empty(max(rptr[nc], 1))
+    rrow = np.empty(max(n * w, 1), dtype=np.int32)
+    rval = np.empty(max(n * w, 1))
     for i in range(n):
         for t in range(w):
-            if pval[i, t] != 0.0:
-                c = pcol[i, t]
-                rrow[fill[c]] = i
-                rval[fill[c]] = pval[i, t]
-                fill[c] += 1
+            c = pcol[i, t]
+            rrow[fill[c]] = i
+            rval[fill[c]] = pval[i, t]
+            fill[c] += 1
     return rptr, rrow, rval
 
 
