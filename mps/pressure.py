@@ -31,8 +31,6 @@ optional compressibility kappa on the diagonal (zero in the ``paper`` scheme).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from numba import njit, prange
 
@@ -109,6 +107,118 @@ def _fill_rows(x, z, kind, rho, source, row_of, nbr, count, re, lap_coef, compre
         b[r] = source[i]
 
 
+@njit(cache=True, parallel=True)
+def _row_sizes_pairs(kind, row_of, pair_j, pair_w, pair_count, row_size):
+    """``_row_sizes`` over the PND pair list (:func:`mps.terms.density.pnd_and_pairs`): the
+    diagonal plus every neighbour with a row and w_ij > 0 (exactly the entries ``_fill_rows_pairs``
+    writes)."""
+    for i in prange(kind.shape[0]):
+        r = row_of[i]
+        if r < 0:
+            continue
+        m = 1
+        for k in range(pair_count[i]):
+            if row_of[pair_j[i, k]] >= 0 and pair_w[i, k] > 0.0:
+                m += 1
+        row_size[r] = m
+
+
+@njit(cache=True, parallel=True)
+def _fill_rows_pairs(kind, rho, source, row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
+                     indptr, indices, data, b, particle_of_row):
+    """``_fill_rows`` with the weights w_ij of the PND pair list (same pairs, same order, same
+    values: the same matrix, entry for entry)."""
+    for i in prange(kind.shape[0]):
+        r = row_of[i]
+        if r < 0:
+            continue
+        particle_of_row[r] = i
+        s = indptr[r]
+        indices[s] = r
+        diag = 0.0
+        e = s + 1
+        for k in range(pair_count[i]):
+            j = pair_j[i, k]
+            wij = pair_w[i, k]
+            if kind[j] == KIND_DUMMY or not wij > 0.0:
+                continue
+            a = lap_coef * _pair_inverse_density(rho, kind, i, j) * wij  # c f_ij w_ij
+            diag += a
+            if row_of[j] >= 0:
+                indices[e] = row_of[j]
+                data[e] = -a
+                e += 1
+        data[s] = diag + compressibility
+        b[r] = source[i]
+
+
+@njit(cache=True, parallel=True)
+def _split_sizes_pairs(kind, row_of, pair_j, pair_w, pair_count, lower, upper):
+    """Per row: how many off-diagonal entries of ``_fill_split_pairs`` fall below (column <
+    row) and above the diagonal."""
+    for i in prange(kind.shape[0]):
+        r = row_of[i]
+        if r < 0:
+            continue
+        lo = 0
+        up = 0
+        for k in range(pair_count[i]):
+            c = row_of[pair_j[i, k]]
+            if c >= 0 and pair_w[i, k] > 0.0:
+                if c < r:
+                    lo += 1
+                else:
+                    up += 1
+        lower[r] = lo
+        upper[r] = up
+
+
+@njit(cache=True)
+def _split_prefix(lower, upper, m, ptr, mid):
+    """ptr/mid of the split CSR from the per-row counts; returns the off-diagonal count."""
+    ptr[0] = 0
+    for r in range(m):
+        mid[r] = ptr[r] + lower[r]
+        ptr[r + 1] = mid[r] + upper[r]
+    return ptr[m]
+
+
+@njit(cache=True, parallel=True)
+def _fill_split_pairs(kind, rho, source, row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
+                      ptr, mid, col, val, diag, b, particle_of_row):
+    """``_fill_rows_pairs`` straight into split CSR: the entries A_ij = -c f_ij w_ij of row i
+    with column < row go to [ptr, mid), the others to [mid, ptr + 1), each part in pair order,
+    A_ii = c sum_j f_ij w_ij (+ kappa) to diag: exactly what ``_split_csr`` makes of the CSR
+    of ``_fill_rows_pairs``."""
+    for i in prange(kind.shape[0]):
+        r = row_of[i]
+        if r < 0:
+            continue
+        particle_of_row[r] = i
+        lo = ptr[r]
+        up = mid[r]
+        d = 0.0
+        for k in range(pair_count[i]):
+            j = pair_j[i, k]
+            wij = pair_w[i, k]
+            if kind[j] == KIND_DUMMY or not wij > 0.0:
+                continue
+            a = lap_coef * _pair_inverse_density(rho, kind, i, j) * wij  # c f_ij w_ij
+            d += a
+            c = row_of[j]
+            if c >= 0:
+                if c < r:
+                    col[lo] = c
+                    val[lo] = -a
+                    lo += 1
+                else:
+                    col[up] = c
+                    val[up] = -a
+                    up += 1
+        diag[r] = d + compressibility
+        b[r] = source[i]
+
+
 @njit(cache=True)
 def _prefix(row_size, m, indptr):
     indptr[0] = 0
@@ -117,19 +227,55 @@ def _prefix(row_size, m, indptr):
     return indptr[m]
 
 
-@dataclass
 class PPESystem:
-    """A ``m x m`` CSR system (views into reusable buffers) and its particle map."""
+    """A ``m x m`` system (views into reusable buffers) and its particle map ``particle_of_row``.
 
-    indptr: np.ndarray
-    indices: np.ndarray
-    data: np.ndarray
-    b: np.ndarray
-    particle_of_row: np.ndarray
+    The matrix is held as CSR (``indptr``, ``indices``, ``data``), or as the split CSR the numba
+    solvers use (``split = (ptr, mid, col, val, diag)``, see "Solvers" below) when it was
+    assembled straight into that form (:meth:`PPEAssembler.assemble_pairs` with
+    ``split=True``); the CSR of such a system is then built on first access (rows: diagonal,
+    then the split row), so every consumer of ``indptr``/``indices``/``data`` still works."""
+
+    def __init__(self, indptr, indices, data, b, particle_of_row, split=None):
+        self._csr = None if indptr is None else (indptr, indices, data)
+        self.b = b
+        self.particle_of_row = particle_of_row
+        self.split = split
 
     @property
     def m(self) -> int:
         return len(self.b)
+
+    def _csr_arrays(self):
+        if self._csr is None:
+            ptr, _mid, col, val, diag = self.split
+            m = self.m
+            rows = np.arange(m)
+            lengths = np.diff(ptr[: m + 1]).astype(np.int64) + 1
+            indptr = np.zeros(m + 1, dtype=np.int64)
+            np.cumsum(lengths, out=indptr[1:])
+            indices = np.empty(indptr[m], dtype=np.int64)
+            data = np.empty(indptr[m])
+            indices[indptr[:-1]] = rows
+            data[indptr[:-1]] = diag
+            off = np.ones(indptr[m], dtype=bool)
+            off[indptr[:-1]] = False
+            indices[off] = col[: ptr[m]]
+            data[off] = val[: ptr[m]]
+            self._csr = (indptr, indices, data)
+        return self._csr
+
+    @property
+    def indptr(self) -> np.ndarray:
+        return self._csr_arrays()[0]
+
+    @property
+    def indices(self) -> np.ndarray:
+        return self._csr_arrays()[1]
+
+    @property
+    def data(self) -> np.ndarray:
+        return self._csr_arrays()[2]
 
     def to_scipy(self):
         """An independent scipy CSR copy: scipy may sort indices in place, which must never
@@ -166,6 +312,49 @@ class PPEAssembler:
         return PPESystem(self.indptr[: m + 1], self.indices[:nnz], self.data[:nnz], self.b[:m],
                          self.particle_of_row[:m])
 
+    def assemble_pairs(self, kind, rho, source, is_surface, pair_j, pair_w, pair_count, lap_coef,
+                       compressibility=0.0, split=False) -> PPESystem:
+        """:meth:`assemble` from the PND pair list of :func:`mps.terms.density.pnd_and_pairs`
+        (weights for re = re_pnd, so only when the PPE radius is re_pnd): the same system.
+        ``split=True`` assembles straight into the split CSR of the numba solvers (no CSR pass,
+        no conversion; the CSR is built only if asked for, :class:`PPESystem`)."""
+        if split:
+            return self._assemble_split(kind, rho, source, is_surface, pair_j, pair_w, pair_count, lap_coef,
+                                        compressibility)
+        m = number_rows(kind, is_surface, self.row_of)
+        _row_sizes_pairs(kind, self.row_of, pair_j, pair_w, pair_count, self.row_size)
+        nnz = _prefix(self.row_size, m, self.indptr)
+        if nnz > len(self.data):
+            self.indices = np.empty(int(nnz * 1.3), dtype=np.int64)
+            self.data = np.empty(int(nnz * 1.3))
+        _fill_rows_pairs(kind, rho, source, self.row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
+                         self.indptr, self.indices, self.data, self.b, self.particle_of_row)
+        return PPESystem(self.indptr[: m + 1], self.indices[:nnz], self.data[:nnz], self.b[:m],
+                         self.particle_of_row[:m])
+
+    def _assemble_split(self, kind, rho, source, is_surface, pair_j, pair_w, pair_count, lap_coef,
+                        compressibility) -> PPESystem:
+        if not hasattr(self, "s_ptr"):
+            n = len(self.row_of)
+            self.s_ptr = np.empty(n + 1, dtype=np.int32)
+            self.s_mid = np.empty(n, dtype=np.int32)
+            self.s_lower = np.empty(n, dtype=np.int32)
+            self.s_upper = np.empty(n, dtype=np.int32)
+            self.s_diag = np.empty(n)
+            self.s_col = np.empty(0, dtype=np.int32)
+            self.s_val = np.empty(0)
+        m = number_rows(kind, is_surface, self.row_of)
+        _split_sizes_pairs(kind, self.row_of, pair_j, pair_w, pair_count, self.s_lower, self.s_upper)
+        off = _split_prefix(self.s_lower, self.s_upper, m, self.s_ptr, self.s_mid)
+        if off + 1 > len(self.s_val):
+            self.s_col = np.empty(int(off * 1.3) + 1, dtype=np.int32)
+            self.s_val = np.empty(int(off * 1.3) + 1)
+        _fill_split_pairs(kind, rho, source, self.row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
+                          self.s_ptr, self.s_mid, self.s_col, self.s_val, self.s_diag, self.b, self.particle_of_row)
+        split = (self.s_ptr[: m + 1], self.s_mid[:m], self.s_col[: max(off, 1)], self.s_val[: max(off, 1)],
+                 self.s_diag[:m])
+        return PPESystem(None, None, None, self.b[:m], self.particle_of_row[:m], split=split)
+
 
 @njit(cache=True, parallel=True)
 def scatter_pressure(sol, particle_of_row, p):
@@ -182,10 +371,16 @@ def scatter_pressure(sol, particle_of_row, p):
 # end; CG restarts from x if its recursive residual has drifted). Choice by measurement:
 # benchmarks/bench_solvers.py.
 #
-# Storage used by the numba solvers ("split CSR", built once per solve from the assembled
-# CSR): the diagonal in its own array, the off-diagonals with int32 columns and each row
-# ordered strictly-lower first, ``[ptr[i], mid[i])``, then strictly-upper, ``[mid[i],
-# ptr[i + 1])``, so triangular sweeps run over a contiguous range with no branch per entry.
+# Storage used by the numba solvers ("split CSR": assembled directly by the stepper,
+# ``PPEAssembler.assemble_pairs(split=True)``, else built once per solve from the CSR): the
+# diagonal in its own array, the off-diagonals with int32 columns and each row ordered
+# strictly-lower first, ``[ptr[i], mid[i])``, then strictly-upper, ``[mid[i], ptr[i + 1])``,
+# so triangular sweeps run over a contiguous range with no branch per entry.
+#
+# State: ``solve_sa_cg`` and the stepper's ``SACGSolver`` (default ``reuse = 1``) rebuild the
+# AMG hierarchy every solve and carry nothing from one solve to the next except reusable
+# memory (``keep_freed_heap``). ``SACGSolver(reuse > 1)`` caches the hierarchy across steps;
+# its ``reset()`` drops it (call it at restart points).
 # ---------------------------------------------------------------------------------------------
 
 from numba.typed import List  # noqa: E402  (the AMG hierarchy: one array per level)
@@ -231,7 +426,9 @@ def _split_csr(indptr, indices, data, ptr, mid, col, val, diag):
 
 
 def _split(system: PPESystem):
-    """Split CSR arrays (int32 columns) of the system's matrix."""
+    """Split CSR arrays (int32 columns) of the system's matrix (as assembled, if it was)."""
+    if system.split is not None:
+        return system.split
     m = system.m
     nnz = len(system.data)
     ptr = np.empty(m + 1, dtype=np.int32)
@@ -578,10 +775,37 @@ def _prolongator(ptr, col, val, diag, agg, nc, omega):
 
 
 @njit(cache=True)
+def _transpose_ell(pcol, pval, nc):
+    """R = P^T as a CSR of nc rows (rptr, rrow, rval), by counting sort: each row's entries in
+    ascending fine row (then ELL slot), the zero padding of the ELL rows of P included. (Leaving
+    out zero weights would change no sum, but it would change the sparsity pattern of the
+    coarse operator - a padded row with no aggregate contributes explicit zeros to coarse row
+    0 - and with it the entry order of the next level's prolongator, i.e. rounding.)"""
+    n = pcol.shape[0]
+    w = pcol.shape[1]
+    rptr = np.zeros(nc + 1, dtype=np.int64)
+    for i in range(n):
+        for t in range(w):
+            rptr[pcol[i, t] + 1] += 1
+    for c in range(nc):
+        rptr[c + 1] += rptr[c]
+    fill = rptr[:nc].copy()
+    rrow = np.empty(max(n * w, 1), dtype=np.int32)
+    rval = np.empty(max(n * w, 1))
+    for i in range(n):
+        for t in range(w):
+            c = pcol[i, t]
+            rrow[fill[c]] = i
+            rval[fill[c]] = pval[i, t]
+            fill[c] += 1
+    return rptr, rrow, rval
+
+
+@njit(cache=True)
 def _galerkin(ptr, col, val, diag, pcol, pval, nc):
     """Coarse operator A_c = P^T A P in split CSR, P in ELL form: first AP row by row (marker
     accumulator), then A_c row c = sum_{i in P^T row c} P_ic (AP)_i through the transpose of
-    P. Returns (cptr, cmid, ccol, cval, cdiag)."""
+    P. Returns (cptr, cmid, ccol, cval, cdiag) and R = P^T (``_transpose_ell``)."""
     n = diag.shape[0]
     w = pcol.shape[1]
     mark = np.full(nc, -1, dtype=np.int32)
@@ -622,22 +846,7 @@ def _galerkin(ptr, col, val, diag, pcol, pval, nc):
                     qval[e] = a * pval[j, t]
                     e += 1
         qptr[i + 1] = e
-    # R = P^T (CSR of nc rows) by counting sort
-    rptr = np.zeros(nc + 1, dtype=np.int64)
-    for i in range(n):
-        for t in range(w):
-            rptr[pcol[i, t] + 1] += 1
-    for c in range(nc):
-        rptr[c + 1] += rptr[c]
-    fill = rptr[:nc].copy()
-    rrow = np.empty(n * w, dtype=np.int32)
-    rval = np.empty(n * w)
-    for i in range(n):
-        for t in range(w):
-            c = pcol[i, t]
-            rrow[fill[c]] = i
-            rval[fill[c]] = pval[i, t]
-            fill[c] += 1
+    rptr, rrow, rval = _transpose_ell(pcol, pval, nc)
     # A_c = R (AP)
     cap = 0
     for c in range(nc):
@@ -686,35 +895,49 @@ def _galerkin(ptr, col, val, diag, pcol, pval, nc):
                 cval[e] = tval[u]
                 e += 1
         cptr[c + 1] = e
-    return cptr, cmid, ccol[:e], cval[:e], cdiag
+    return cptr, cmid, ccol[:e], cval[:e], cdiag, rptr, rrow, rval
 
 
 @njit(cache=True)
 def _dense_cholesky(ptr, col, val, diag):
-    """Dense lower Cholesky factor of a small SPD matrix in split CSR (coarsest AMG level);
-    a pivot lost to rounding is replaced by the diagonal entry (the preconditioner stays SPD)."""
+    """Dense Cholesky factor of a small SPD matrix in split CSR (coarsest AMG level): L on and
+    below the diagonal, L^T above it (for ``_chol_solve``);
+    a pivot lost to rounding is replaced by the diagonal entry (the preconditioner stays SPD).
+
+    L_jj = sqrt(a_jj - sum_{k<j} L_jk^2),  L_ij = (a_ij - sum_{k<j} L_ik L_jk) / L_jj  (i > j),
+
+    with the sums over the envelope only: row i of L is zero left of the first nonzero of row
+    i of A (``first[i]``; Cholesky fills in only inside the envelope, George & Liu, Computer
+    Solution of Large Sparse Positive Definite Systems, 1981, ch. 4), so the skipped terms are
+    exact zeros and the factor is the one of the full dense loops, bit for bit."""
     n = diag.shape[0]
     a = np.zeros((n, n))
+    first = np.empty(n, dtype=np.int64)
     for i in range(n):
         a[i, i] = diag[i]
+        f = i
         for k in range(ptr[i], ptr[i + 1]):
             a[i, col[k]] = val[k]
+            f = min(f, col[k])
+        first[i] = f
     for j in range(n):
         s = a[j, j]
-        for k in range(j):
+        for k in range(first[j], j):
             s -= a[j, k] * a[j, k]
         if s <= 1e-12 * diag[j]:
             s = diag[j] if diag[j] > 0.0 else 1.0
         ljj = np.sqrt(s)
         a[j, j] = ljj
         for i in range(j + 1, n):
+            if first[i] > j:  # outside the envelope: L_ij = 0
+                continue
             s = a[i, j]
-            for k in range(j):
+            for k in range(max(first[i], first[j]), j):
                 s -= a[i, k] * a[j, k]
             a[i, j] = s / ljj
-    for i in range(n):
+    for i in range(n):  # the strict upper triangle holds L^T (rows of L^T contiguous for the back solve)
         for j in range(i + 1, n):
-            a[i, j] = 0.0
+            a[i, j] = a[j, i]
     return a
 
 
@@ -723,7 +946,8 @@ def _amg_setup(ptr, mid, col, val, diag, theta, omega, max_coarse, max_levels):
     """Smoothed-aggregation AMG hierarchy (Vanek, Mandel & Brezina 1996) of a split-CSR SPD
     matrix: aggregate (``_aggregate``), smooth the prolongator (``_prolongator``), Galerkin
     coarse operator (``_galerkin``), until a level has <= max_coarse rows or stops shrinking;
-    the coarsest level is factored densely. Returns numba typed lists, one entry per level."""
+    the coarsest level is factored densely. Returns numba typed lists, one entry per level
+    (P in ELL form and R = P^T in CSR, one per coarse level), and the dense factor."""
     Ap = List()
     Am = List()
     Ac = List()
@@ -732,6 +956,9 @@ def _amg_setup(ptr, mid, col, val, diag, theta, omega, max_coarse, max_levels):
     Adinv = List()
     Pc = List()
     Pv = List()
+    Rp = List()
+    Rr = List()
+    Rv = List()
     Ap.append(ptr)
     Am.append(mid)
     Ac.append(col)
@@ -746,12 +973,15 @@ def _amg_setup(ptr, mid, col, val, diag, theta, omega, max_coarse, max_levels):
         if nc == 0 or nc > 0.8 * n:
             break
         pcol, pval = _prolongator(p, c, v, d, agg, nc, omega)
-        cptr, cmid, ccol, cval, cdiag = _galerkin(p, c, v, d, pcol, pval, nc)
+        cptr, cmid, ccol, cval, cdiag, rptr, rrow, rval = _galerkin(p, c, v, d, pcol, pval, nc)
         for i in range(nc):  # an empty coarse function (cannot happen for SPD A): identity row
             if cdiag[i] <= 0.0:
                 cdiag[i] = 1.0
         Pc.append(pcol)
         Pv.append(pval)
+        Rp.append(rptr)
+        Rr.append(rrow)
+        Rv.append(rval)
         Ap.append(cptr)
         Am.append(cmid)
         Ac.append(ccol)
@@ -760,7 +990,7 @@ def _amg_setup(ptr, mid, col, val, diag, theta, omega, max_coarse, max_levels):
         Adinv.append(1.0 / cdiag)
         n = nc
     chol = _dense_cholesky(Ap[-1], Ac[-1], Av[-1], Ad[-1]) if n <= 4 * max_coarse else np.zeros((0, 0))
-    return Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol
+    return Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, Rp, Rr, Rv, chol
 
 
 @njit(cache=True)
@@ -775,17 +1005,21 @@ def _gs_forward_zero(ptr, mid, col, val, dinv, f, x):
 
 
 @njit(cache=True)
-def _restrict_after_forward(ptr, mid, col, val, x, pcol, pval, fc):
-    """fc = P^T r with r = f - A x right after ``_gs_forward_zero`` (then r = -U x: the
-    upper ranges only); scatter form of the restriction, P in ELL form."""
-    fc[:] = 0.0
-    w = pcol.shape[1]
+def _restrict_gather(ptr, mid, col, val, x, rptr, rrow, rval, res, fc):
+    """fc = P^T r with r = f - A x right after ``_gs_forward_zero`` (then r = -U x, the upper
+    ranges only), in gather form through R = P^T: res = r first, then fc_c = sum_i R_ci res_i
+    over R's row c in ascending i - the order in which the scatter form adds them, so the same
+    sums, without its chains of read-modify-writes on fc."""
     for i in range(x.shape[0]):
         s = 0.0
         for k in range(mid[i], ptr[i + 1]):
             s -= val[k] * x[col[k]]
-        for t in range(w):
-            fc[pcol[i, t]] += pval[i, t] * s
+        res[i] = s
+    for c in range(fc.shape[0]):
+        s = 0.0
+        for t in range(rptr[c], rptr[c + 1]):
+            s += rval[t] * res[rrow[t]]
+        fc[c] = s
 
 
 @njit(cache=True)
@@ -823,17 +1057,89 @@ def _gs_backward_dot(ptr, col, val, dinv, f, x):
     return fx
 
 
+HALF_ELL_WIDTH = 6  # interior rows of the MPS PPE: 6 strictly-lower and 6 strictly-upper entries
+
+
 @njit(cache=True)
-def _gs_backward_dot_ell(ecol, evals, ptr, col, val, dinv, f, x):
-    """``_gs_backward_dot`` with the rows' heads in ELL form (``_ell_head``)."""
-    w = ecol.shape[1]
+def _ell_halves(ptr, mid, col, val, w, lcol, lval, ucol, uval):
+    """Fixed-width heads of the strictly-lower and strictly-upper ranges of each split-CSR row:
+    the first ``w`` entries of [ptr[i], mid[i]) go to lcol[i, :], lval[i, :], those of
+    [mid[i], ptr[i + 1]) to ucol, uval (padding: column i, value 0); the rest stays in the CSR
+    at [ptr[i] + w, mid[i]) and [mid[i] + w, ptr[i + 1]). Every sweep of the finest level then
+    runs loops of one trip count (ELLPACK/hybrid; Bell & Garland, SC 2009), and visits a row's
+    entries in the split-CSR order (lower, then upper), so its sums are those of the CSR loops
+    plus exact zeros."""
+    for i in range(lcol.shape[0]):
+        s = ptr[i]
+        m = mid[i] - s
+        for t in range(w):
+            if t < m:
+                lcol[i, t] = col[s + t]
+                lval[i, t] = val[s + t]
+            else:
+                lcol[i, t] = i
+                lval[i, t] = 0.0
+        s = mid[i]
+        m = ptr[i + 1] - s
+        for t in range(w):
+            if t < m:
+                ucol[i, t] = col[s + t]
+                uval[i, t] = val[s + t]
+            else:
+                ucol[i, t] = i
+                uval[i, t] = 0.0
+
+
+@njit(cache=True, inline="always")
+def _lower_sum(lcol, lval, ptr, mid, col, val, x, i, s):
+    """s - sum_{j<i} a_ij x_j over row i's lower head (ELL) and tail (CSR), in CSR order."""
+    w = lcol.shape[1]
+    for t in range(w):
+        s -= lval[i, t] * x[lcol[i, t]]
+    for k in range(ptr[i] + w, mid[i]):
+        s -= val[k] * x[col[k]]
+    return s
+
+
+@njit(cache=True, inline="always")
+def _upper_sum(ucol, uval, ptr, mid, col, val, x, i, s):
+    """s - sum_{j>i} a_ij x_j over row i's upper head (ELL) and tail (CSR), in CSR order."""
+    w = ucol.shape[1]
+    for t in range(w):
+        s -= uval[i, t] * x[ucol[i, t]]
+    for k in range(mid[i] + w, ptr[i + 1]):
+        s -= val[k] * x[col[k]]
+    return s
+
+
+@njit(cache=True)
+def _restrict_gather_ell(ucol, uval, ptr, mid, col, val, x, rptr, rrow, rval, res, fc):
+    """``_restrict_gather`` over the upper ELL half of the finest level."""
+    for i in range(x.shape[0]):
+        res[i] = _upper_sum(ucol, uval, ptr, mid, col, val, x, i, 0.0)
+    for c in range(fc.shape[0]):
+        s = 0.0
+        for t in range(rptr[c], rptr[c + 1]):
+            s += rval[t] * res[rrow[t]]
+        fc[c] = s
+
+
+@njit(cache=True)
+def _gs_forward_zero_ell(lcol, lval, ptr, mid, col, val, dinv, f, x):
+    """``_gs_forward_zero`` over the ELL halves (``_ell_halves``); x must hold finite values
+    (the padding reads x_i times zero)."""
+    for i in range(dinv.shape[0]):
+        x[i] = _lower_sum(lcol, lval, ptr, mid, col, val, x, i, f[i]) * dinv[i]
+
+
+@njit(cache=True)
+def _gs_backward_dot_halves(lcol, lval, ucol, uval, ptr, mid, col, val, dinv, f, x):
+    """``_gs_backward_dot`` over the ELL halves: x_i = (f_i - sum_{j!=i} a_ij x_j) / a_ii,
+    i = n-1..0, returns f . x."""
     fx = 0.0
     for i in range(dinv.shape[0] - 1, -1, -1):
-        s = f[i]
-        for t in range(w):
-            s -= evals[i, t] * x[ecol[i, t]]
-        for k in range(ptr[i] + w, ptr[i + 1]):
-            s -= val[k] * x[col[k]]
+        s = _lower_sum(lcol, lval, ptr, mid, col, val, x, i, f[i])
+        s = _upper_sum(ucol, uval, ptr, mid, col, val, x, i, s)
         xi = s * dinv[i]
         x[i] = xi
         fx += xi * f[i]
@@ -841,8 +1147,29 @@ def _gs_backward_dot_ell(ecol, evals, ptr, col, val, dinv, f, x):
 
 
 @njit(cache=True)
+def _spmv_dot_halves(lcol, lval, ucol, uval, ptr, mid, col, val, diag, v, out):
+    """out = A v over the ELL halves (CSR order: diagonal, lower, upper); returns v . out."""
+    w = lcol.shape[1]
+    s2 = 0.0
+    for i in range(diag.shape[0]):
+        s = diag[i] * v[i]
+        for t in range(w):
+            s += lval[i, t] * v[lcol[i, t]]
+        for k in range(ptr[i] + w, mid[i]):
+            s += val[k] * v[col[k]]
+        for t in range(w):
+            s += uval[i, t] * v[ucol[i, t]]
+        for k in range(mid[i] + w, ptr[i + 1]):
+            s += val[k] * v[col[k]]
+        out[i] = s
+        s2 += s * v[i]
+    return s2
+
+
+@njit(cache=True)
 def _chol_solve(a, f, x):
-    """x = (L L^T)^-1 f for the dense lower factor L in a."""
+    """x = (L L^T)^-1 f for the dense factor of ``_dense_cholesky`` (L on and below the diagonal
+    of a, L^T above it): forward L y = f, back L^T x = y, both along rows of a."""
     n = f.shape[0]
     for i in range(n):
         s = f[i]
@@ -852,23 +1179,27 @@ def _chol_solve(a, f, x):
     for i in range(n - 1, -1, -1):
         s = x[i]
         for k in range(i + 1, n):
-            s -= a[k, i] * x[k]
+            s -= a[i, k] * x[k]  # a[i, k] = L_ki
         x[i] = s / a[i, i]
 
 
 @njit(cache=True)
-def _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ecol, evals, F, X, r, z):
+def _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, Rp, Rr, Rv, chol, ell, F, X, W, r, z):
     """z = B r, one symmetric V(1,1)-cycle: forward Gauss-Seidel from zero before the coarse
     correction, backward Gauss-Seidel after it (so B is symmetric positive definite and may
     precondition CG; Briggs, Henson & McCormick, A Multigrid Tutorial, 2000, ch. 3 and 8).
     Coarsest level: dense Cholesky, or symmetric Gauss-Seidel sweeps when too large.
-    The finest level's backward sweep uses the ELL heads (ecol, evals). Returns r . z."""
+    The finest level's sweeps use its ELL halves ``ell = (lcol, lval, ucol, uval)``
+    (``_ell_halves``; z must hold finite values). Returns r . z."""
+    lcol, lval, ucol, uval = ell
     nlev = len(Ap)
     for l in range(nlev - 1):
-        f = r if l == 0 else F[l]
-        x = z if l == 0 else X[l]
-        _gs_forward_zero(Ap[l], Am[l], Ac[l], Av[l], Adinv[l], f, x)
-        _restrict_after_forward(Ap[l], Am[l], Ac[l], Av[l], x, Pc[l], Pv[l], F[l + 1])
+        if l == 0:
+            _gs_forward_zero_ell(lcol, lval, Ap[0], Am[0], Ac[0], Av[0], Adinv[0], r, z)
+            _restrict_gather_ell(ucol, uval, Ap[0], Am[0], Ac[0], Av[0], z, Rp[0], Rr[0], Rv[0], W[0], F[1])
+        else:
+            _gs_forward_zero(Ap[l], Am[l], Ac[l], Av[l], Adinv[l], F[l], X[l])
+            _restrict_gather(Ap[l], Am[l], Ac[l], Av[l], X[l], Rp[l], Rr[l], Rv[l], W[l], F[l + 1])
     lc = nlev - 1
     if lc == 0:
         fc = r
@@ -893,7 +1224,7 @@ def _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ecol, evals, F, X, r, z):
         _prolong_add(Pc[l], Pv[l], X[l + 1], X[l])
         _gs_backward(Ap[l], Ac[l], Av[l], Adinv[l], F[l], X[l])
     _prolong_add(Pc[0], Pv[0], X[1], z)
-    return _gs_backward_dot_ell(ecol, evals, Ap[0], Ac[0], Av[0], Adinv[0], r, z)
+    return _gs_backward_dot_halves(lcol, lval, ucol, uval, Ap[0], Am[0], Ac[0], Av[0], Adinv[0], r, z)
 
 
 @njit(cache=True)
@@ -907,22 +1238,28 @@ def _gs_forward_full(ptr, col, val, dinv, f, x):
 
 
 @njit(cache=True)
-def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter):
+def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, Rp, Rr, Rv, chol, b, x, rtol, maxiter):
     """CG (Saad 2003, alg. 9.1) preconditioned by the AMG V-cycle ``_vcycle``, in one jitted
     loop with fused updates; stops on the recursive residual, then checks the true one and
     restarts from x if they disagree."""
-    ptr, col, val, diag = Ap[0], Ac[0], Av[0], Ad[0]
+    ptr, mid, col, val, diag = Ap[0], Am[0], Ac[0], Av[0], Ad[0]
     n = b.shape[0]
-    ecol = np.empty((n, ELL_WIDTH), dtype=np.int32)
-    evals = np.empty((n, ELL_WIDTH))
-    _ell_head(ptr, col, val, ELL_WIDTH, ecol, evals)
+    w = HALF_ELL_WIDTH
+    lcol = np.empty((n, w), dtype=np.int32)
+    lval = np.empty((n, w))
+    ucol = np.empty((n, w), dtype=np.int32)
+    uval = np.empty((n, w))
+    _ell_halves(ptr, mid, col, val, w, lcol, lval, ucol, uval)
+    ell = (lcol, lval, ucol, uval)
     F = List()
     X = List()
+    W = List()  # the residual before restriction, per level
     for l in range(len(Ap)):
         F.append(np.empty(Ad[l].shape[0]))
         X.append(np.empty(Ad[l].shape[0]))
+        W.append(np.empty(Ad[l].shape[0]))
     r = np.empty(n)
-    z = np.empty(n)
+    z = np.zeros(n)  # finite from the start: the ELL padding reads z_i times zero
     q = np.empty(n)
     aq = np.empty(n)
     bb = 0.0
@@ -937,11 +1274,11 @@ def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter):
         rr = _residual(ptr, col, val, diag, b, x, r)
         if rr <= tol2 or it >= maxiter or not np.isfinite(rr):
             return it, np.sqrt(rr / bb)
-        rz = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ecol, evals, F, X, r, z)
+        rz = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, Rp, Rr, Rv, chol, ell, F, X, W, r, z)
         q[:] = z
         while it < maxiter:
             it += 1
-            qaq = _spmv_dot_ell(ecol, evals, ptr, col, val, diag, q, aq)
+            qaq = _spmv_dot_halves(lcol, lval, ucol, uval, ptr, mid, col, val, diag, q, aq)
             if not qaq > 0.0:  # breakdown (A not SPD, or NaN): leave to the true residual
                 break
             alpha = rz / qaq
@@ -953,7 +1290,7 @@ def _amg_pcg(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, chol, b, x, rtol, maxiter):
                 rr += ri * ri
             if rr <= tol2:
                 break
-            rz_new = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, chol, ecol, evals, F, X, r, z)
+            rz_new = _vcycle(Ap, Am, Ac, Av, Adinv, Pc, Pv, Rp, Rr, Rv, chol, ell, F, X, W, r, z)
             if rz == 0.0:
                 break
             beta = rz_new / rz
@@ -969,11 +1306,41 @@ SA_OMEGA = 1.8  # prolongator smoothing weight, local (Gershgorin) scaling
 SA_MAX_COARSE = 300
 
 
+_HEAP_KEPT = False
+
+
+def keep_freed_heap() -> None:
+    """Ask glibc malloc to keep freed memory for reuse instead of returning it to the kernel.
+
+    One AMG setup allocates and frees ~20 MB of work arrays (18k particles; ~4x at 70k). With
+    glibc's defaults the large blocks are mmap-ed and unmapped, or the heap top trimmed, every
+    solve, and the next solve pays a page fault (and a zeroed page) per 4 KiB it touches:
+    measured ~2 ms of process CPU per step of the 18k dam break. Raising the mmap and trim
+    thresholds (mallopt(3)) keeps the peak heap mapped; it changes no value anywhere (memory
+    only: the process keeps its peak footprint). No-op where glibc is not the allocator."""
+    global _HEAP_KEPT
+    if _HEAP_KEPT:
+        return
+    _HEAP_KEPT = True
+    try:
+        import ctypes
+        import ctypes.util
+
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        m_trim_threshold, m_top_pad, m_mmap_threshold = -1, -2, -3
+        libc.mallopt(m_mmap_threshold, 256 << 20)  # blocks below 256 MiB come from the heap
+        libc.mallopt(m_trim_threshold, 1 << 30)  # and the heap top is not given back
+        libc.mallopt(m_top_pad, 16 << 20)
+    except (OSError, AttributeError):
+        pass
+
+
 def solve_sa_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int,
                 theta: float = SA_THETA, omega: float = SA_OMEGA, max_coarse: int = SA_MAX_COARSE):
     """CG preconditioned by a smoothed-aggregation AMG V(1,1)-cycle with Gauss-Seidel
     smoothing, all in numba; the hierarchy is rebuilt every call (the matrix changes every
     step). See ``_amg_setup``, ``_vcycle``, ``_amg_pcg``."""
+    keep_freed_heap()
     x = np.array(x0, dtype=np.float64, copy=True)
     if system.m == 0:
         return x, 0, 0.0
@@ -981,6 +1348,153 @@ def solve_sa_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: 
     h = _amg_setup(ptr, mid, col, val, diag, theta, omega, max_coarse, 12)
     it, res = _amg_pcg(*h, system.b, x, rtol, max_iterations)
     return x, int(it), float(res)
+
+
+@njit(cache=True)
+def _row_map(particle_of_row, n_particles):
+    """row_of_particle[q] = the row of particle q in this system, -1 if none."""
+    row_of = np.full(n_particles, -1, dtype=np.int64)
+    for r in range(particle_of_row.shape[0]):
+        row_of[particle_of_row[r]] = r
+    return row_of
+
+
+@njit(cache=True)
+def _with_fine_level(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, Rp, Rr, Rv, ptr, mid, col, val, diag, row0_of_particle,
+                     particle_of_row, P0c, P0v):
+    """A hierarchy whose finest level is the current matrix (ptr, mid, col, val, diag) and
+    whose coarse levels are those of an earlier one (Ap, ... for levels >= 1). The current
+    row r of particle q takes the prolongator row that q had then (``P0c``, ``P0v``,
+    ``row0_of_particle``); a particle without a row then gets an empty row (zero weights),
+    i.e. only the smoother corrects it. The V-cycle stays symmetric positive definite (the
+    coarse operators are SPD, the smoother is Gauss-Seidel on the current matrix), so it still
+    preconditions CG; the converged solution meets the same rtol on the current system."""
+    m = diag.shape[0]
+    w = P0c.shape[1]
+    pc = np.zeros((m, w), dtype=np.int32)
+    pv = np.zeros((m, w))
+    for r in range(m):
+        q = particle_of_row[r]
+        r0 = row0_of_particle[q] if q < row0_of_particle.shape[0] else -1
+        if r0 >= 0:
+            for t in range(w):
+                pc[r, t] = P0c[r0, t]
+                pv[r, t] = P0v[r0, t]
+    Bp = List()
+    Bm = List()
+    Bc = List()
+    Bv = List()
+    Bd = List()
+    Bdinv = List()
+    Qc = List()
+    Qv = List()
+    Bp.append(ptr)
+    Bm.append(mid)
+    Bc.append(col)
+    Bv.append(val)
+    Bd.append(diag)
+    Bdinv.append(1.0 / diag)
+    Qc.append(pc)
+    Qv.append(pv)
+    Sp = List()
+    Sr = List()
+    Sv = List()
+    rptr, rrow, rval = _transpose_ell(pc, pv, Ad[1].shape[0])
+    Sp.append(rptr)
+    Sr.append(rrow)
+    Sv.append(rval)
+    for l in range(1, len(Ap)):
+        Bp.append(Ap[l])
+        Bm.append(Am[l])
+        Bc.append(Ac[l])
+        Bv.append(Av[l])
+        Bd.append(Ad[l])
+        Bdinv.append(Adinv[l])
+    for l in range(1, len(Pc)):
+        Qc.append(Pc[l])
+        Qv.append(Pv[l])
+        Sp.append(Rp[l])
+        Sr.append(Rr[l])
+        Sv.append(Rv[l])
+    return Bp, Bm, Bc, Bv, Bd, Bdinv, Qc, Qv, Sp, Sr, Sv
+
+
+SA_REUSE = 1  # solves per AMG hierarchy in the stepper; 1 = rebuild every step, no cross-step
+# state (the default). Measured with reuse 3 (18k dam break, 1 thread): -4 ms of process CPU
+# per step (26.5 -> 22.6 ms, load ~5) for +0.55 CG iterations per solve; but the solutions then
+# differ at solver-tolerance level, and the noisy two-layer validation moved from 1.025 to
+# 1.063 (top sediment row; band 5%; with reuse 1 and rtol 5e-9 / 2e-8 it gives 1.009 / 1.041,
+# with reuse 3: 1.030 / 1.046 at rtol 5e-9 / 1e-9), so it is opt-in: SACGSolver(n, reuse=3)
+
+
+class SACGSolver:
+    """``solve_sa_cg`` that keeps its AMG hierarchy for ``reuse`` consecutive solves.
+
+    Built on solve 0 of a cycle (the stepper solves once per step), it preconditions solves
+    1 .. reuse - 1 with its coarse levels and prolongator rows matched to the current rows by
+    particle (``_with_fine_level``); the finest level, the smoother and the CG run on the
+    current matrix, so every solve meets rtol on its own system. A solve that does not is
+    repeated with a fresh hierarchy.
+
+    Cross-step state: the hierarchy, its particle -> row map and the solve counter. Results
+    depend on where the cycles start, so :meth:`reset` (drop all of it; the next solve builds
+    afresh) must be called at the same steps in runs that must agree bit for bit, e.g. at
+    every checkpoint in both the uninterrupted and the resumed run. Deterministic otherwise
+    (serial kernels: no dependence on the thread count)."""
+
+    def __init__(self, n_particles: int, reuse: int = SA_REUSE, theta: float = SA_THETA, omega: float = SA_OMEGA,
+                 max_coarse: int = SA_MAX_COARSE):
+        self.n_particles = n_particles
+        self.reuse = max(1, int(reuse))
+        self.theta, self.omega, self.max_coarse = theta, omega, max_coarse
+        self.builds = 0  # hierarchies built (diagnostics)
+        self.reset()
+
+    def reset(self) -> None:
+        """Drop the cached hierarchy: the next solve builds a new one (restart points)."""
+        self._h = None
+        self._row0 = None
+        self._P0 = None
+        self._age = 0
+
+    def _build(self, system, ptr, mid, col, val, diag):
+        h = _amg_setup(ptr, mid, col, val, diag, self.theta, self.omega, self.max_coarse, 12)
+        self.builds += 1
+        self._h = h
+        self._age = 1
+        if self.reuse > 1 and len(h[0]) > 1:  # one level: the coarse factor is A itself, not kept
+            self._row0 = _row_map(system.particle_of_row, self.n_particles)
+            self._P0 = (h[6][0], h[7][0])
+        else:
+            self._row0 = None
+        return h
+
+    def __call__(self, system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int):
+        keep_freed_heap()
+        x = np.array(x0, dtype=np.float64, copy=True)
+        if system.m == 0:
+            return x, 0, 0.0
+        ptr, mid, col, val, diag = _split(system)
+        if self._row0 is not None and self._age < self.reuse:
+            *levels, chol = self._h
+            hier = _with_fine_level(*levels, ptr, mid, col, val, diag, self._row0, system.particle_of_row,
+                                    *self._P0) + (chol,)
+            self._age += 1
+            it, res = _amg_pcg(*hier, system.b, x, rtol, max_iterations)
+            if res <= rtol * (1.0 + 1e-9):
+                return x, int(it), float(res)
+            x[:] = x0  # did not converge with the old hierarchy: start over with a new one
+        h = self._build(system, ptr, mid, col, val, diag)
+        it, res = _amg_pcg(*h, system.b, x, rtol, max_iterations)
+        return x, int(it), float(res)
+
+
+def make_solver(name: str, n_particles: int):
+    """The solver a stepper calls: ``SOLVERS[name]``, except ``sa_cg``, which gets a
+    :class:`SACGSolver` of its own (hierarchy reuse; its ``reset()`` drops the cache)."""
+    if name == "sa_cg":
+        return SACGSolver(n_particles)
+    return SOLVERS[name]
 
 
 def _true_residual(system: PPESystem, x: np.ndarray) -> float:
@@ -1017,6 +1531,8 @@ def solve_amg_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations:
     x = ml.solve(system.b, x0=x0, tol=rtol, maxiter=max_iterations, accel="cg", residuals=residuals)
     return x, max(len(residuals) - 1, 0), _true_residual(system, x)
 
+
+SPLIT_CSR_SOLVERS = frozenset({"cg", "dic_cg", "mic_cg", "sa_cg"})  # take the split CSR as assembled
 
 SOLVERS = {
     "cg": solve_cg,
