@@ -39,6 +39,7 @@ class Params:
     solver: str
     rtol: float
     max_iterations: int
+    amg_reuse_steps: int
     scheme: Scheme
     has_solid: bool
     has_viscosity: bool
@@ -89,6 +90,7 @@ def params_from_scene(scene: dict, kinds: np.ndarray) -> Params:
         solver=scene["solver"]["method"],
         rtol=scene["solver"]["rtol"],
         max_iterations=scene["solver"]["max_iterations"],
+        amg_reuse_steps=scene["solver"]["amg_reuse_steps"],
         scheme=resolve_scheme(scene["scheme"], scene["scheme_options"]),
         has_solid=bool(np.any(kinds == KIND_SOLID)),
         has_viscosity=phys["liquid"]["kinematic_viscosity_m2_s"] > 0.0,

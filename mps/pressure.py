@@ -1489,11 +1489,11 @@ class SACGSolver:
         return x, int(it), float(res)
 
 
-def make_solver(name: str, n_particles: int):
+def make_solver(name: str, n_particles: int, amg_reuse_steps: int = SA_REUSE):
     """The solver a stepper calls: ``SOLVERS[name]``, except ``sa_cg``, which gets a
     :class:`SACGSolver` of its own (hierarchy reuse; its ``reset()`` drops the cache)."""
     if name == "sa_cg":
-        return SACGSolver(n_particles)
+        return SACGSolver(n_particles, reuse=amg_reuse_steps)
     return SOLVERS[name]
 
 

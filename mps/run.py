@@ -240,6 +240,7 @@ def run(sim: Simulation, log=sys.stderr, checkpoints: Checkpoints | None = None)
                 if s.time >= next_checkpoint - eps and k_event < len(events):
                     sim.wall_time = wall_before + wallclock.perf_counter() - start
                     checkpoints.save(sim, stepper, datasets(sim), root_attributes(sim))
+                    stepper.reset_caches()  # as a stepper resumed here starts: no cached hierarchy
                     next_checkpoint = interval * (math.floor(s.time / interval + eps) + 1)
             progress.update(s, dt)
     finally:

@@ -50,7 +50,9 @@ class Stepper:
         self.neighbors = NeighborList(state.n, params.re_max, skin=0.5 * params.d0, box=box)
         self.ppe = PPEAssembler(state.n)
         self.pairs = PairList(state.n, self.neighbors.nbr.shape[1])  # pairs within re_pnd, per step
-        self.solve = make_solver(params.solver, state.n)  # sa_cg: solver.reset() drops its AMG cache
+        # sa_cg: an SACGSolver; with solver.amg_reuse_steps > 1 it carries its AMG hierarchy
+        # across steps (cross-step state dropped by reset_caches())
+        self.solve = make_solver(params.solver, state.n, params.amg_reuse_steps)
         self.use_min = params.scheme.gradient_reference == "neighbour_min"
         self.clamp = params.scheme.negative_pressure == "clamp"
         lap = params.scheme.ppe_radius == "lap"
@@ -63,6 +65,14 @@ class Stepper:
         self.collide = params.scheme.collision == "koshizuka"
         self.pairwise = params.scheme.gradient_density == "pairwise"
         self.stage_seconds: dict[str, float] = {}  # wall time per stage, summed over steps
+
+    def reset_caches(self) -> None:
+        """Drop state carried from step to step other than the neighbour list (the AMG
+        hierarchy kept by ``solver.amg_reuse_steps`` > 1). Called at every checkpoint, so a
+        run resumed there (a fresh stepper) continues exactly as the uninterrupted one."""
+        reset = getattr(self.solve, "reset", None)
+        if reset is not None:
+            reset()
 
     def prime(self, s: State) -> None:
         """PND and surface flags of the initial state (for the t = 0 snapshot)."""

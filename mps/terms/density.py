@@ -18,7 +18,6 @@ from mps import KIND_DUMMY
 from mps.weight import R2_MARGIN, weight
 
 
-
 @njit(cache=True, parallel=True)
 def particle_number_density(x, z, kind, nbr, count, re, n_out):
     for i in prange(x.shape[0]):

@@ -61,7 +61,7 @@ def test_pair_list_gives_the_reference_pnd_ppe_and_gradient_bit_for_bit(moving):
     ref_split = [a.copy() for a in _split(ref)]
     direct = PPEAssembler(s.n).assemble_pairs(s.kind, s.rho, b, surf, pl.j, pl.w, pl.count, prm.lap_coef_pnd,
                                               split=True)
-    for a_ref, a_new in zip(ref_split, _split(direct)):  # assembled straight into split CSR: the same
+    for a_ref, a_new in zip(ref_split, _split(direct), strict=True):  # assembled straight into split CSR: the same
         assert np.array_equal(a_ref, a_new)
     assert np.array_equal(direct.b, ref.b) and np.array_equal(direct.particle_of_row, ref.particle_of_row)
     assert abs(direct.to_scipy() - ref.to_scipy()).max() == 0.0  # its CSR, built on demand
@@ -85,7 +85,7 @@ def test_reused_hierarchy_meets_rtol_and_reset_rebuilds(moving):
         captured = {}
         orig = st.solve
 
-        def capture(system, x0, rtol, maxit, orig=orig):
+        def capture(system, x0, rtol, maxit, orig=orig, captured=captured):
             captured["sys"] = copy.deepcopy(system)
             captured["x0"] = x0.copy()
             return orig(system, x0, rtol, maxit)
@@ -94,7 +94,7 @@ def test_reused_hierarchy_meets_rtol_and_reset_rebuilds(moving):
         _advance(st, s, prm, 1)
         st.solve = orig
         systems.append((captured["sys"], captured["x0"]))
-    for k, (system, x0) in enumerate(systems):
+    for system, x0 in systems:
         x, it, res = solver(system, x0, 1e-8, 500)
         assert res <= 1e-8 * (1 + 1e-9)
         assert solver.builds == 1  # solves 1 and 2 reused the hierarchy of solve 0
@@ -108,21 +108,46 @@ def test_reused_hierarchy_meets_rtol_and_reset_rebuilds(moving):
     assert it_reset == it_fresh and np.array_equal(x_reset, x_fresh)
 
 
-def test_resumed_run_matches_uninterrupted_run_after_reset():
-    """With hierarchy reuse on. Uninterrupted: 25 steps, reset the caches at step 10. Resumed: a copy of the state at step
-    10 continued by a new stepper. Same arrays, bit for bit (the reset is what makes it so:
-    the hierarchy cycle restarts at the checkpoint in both)."""
-    sim = setup(load_scene(scene_path("dam_break"), ["d0=0.01"]))
-    s, prm = sim.state, sim.params
-    st = Stepper(s, prm, sim.bounds.box)
-    st.solve.reuse = 3  # opt-in hierarchy reuse: the cross-step state that reset() must drop
-    _advance(st, s, prm, 10)
-    saved = copy.deepcopy(s)
-    st.solve.reset()
-    st.neighbors.invalidate()
-    _advance(st, s, prm, 15)
-    st_b = Stepper(saved, prm, sim.bounds.box)
-    st_b.solve.reuse = 3
-    _advance(st_b, saved, prm, 15)
-    for name in ("x", "z", "u", "w", "p", "n_star", "is_surface"):
-        assert np.array_equal(getattr(s, name), getattr(saved, name)), name
+class _Killed(BaseException):
+    """Stands in for SIGKILL in-process (passes every ``except Exception``)."""
+
+
+def test_resumed_run_with_hierarchy_reuse_matches_uninterrupted_run(tmp_path, monkeypatch):
+    """solver.amg_reuse_steps = 3 carries the AMG hierarchy across steps; the stepper drops it
+    at every checkpoint (Stepper.reset_caches), as a resumed stepper starts without one. A run
+    stopped after its second checkpoint and resumed ends with the arrays of an uninterrupted
+    run; without the reset it would not."""
+    from mps.checkpoint import Checkpoints
+    from mps.run import run_to_store
+    from mps.store import open_group
+
+    scene = load_scene(scene_path("dam_break"), ["d0=0.01", "t_end=0.2", "solver.amg_reuse_steps=3",
+                                                 "output.checkpoint_interval_s=0.05",
+                                                 "output.snapshot_times_s=[0.1,0.2]"])
+    ref = run_to_store(scene, tmp_path / "ref.zarr", log=None)
+    assert ref.stepper.solve.reuse == 3 and ref.stepper.solve.builds < ref.state.step
+
+    real_save = Checkpoints.save
+
+    def save_then_die(self, *args, **kwargs):
+        path = real_save(self, *args, **kwargs)
+        if self.written == 2:
+            raise _Killed
+        return path
+
+    monkeypatch.setattr(Checkpoints, "save", save_then_die)
+    with pytest.raises(_Killed):
+        run_to_store(scene, tmp_path / "b.zarr", log=None)
+    monkeypatch.setattr(Checkpoints, "save", real_save)
+    resumed = run_to_store(scene, tmp_path / "b.zarr", log=None)
+    assert resumed.resumed_from["time"] == pytest.approx(0.1)
+
+    monkeypatch.setattr(Stepper, "reset_caches", lambda self: None)
+    no_reset = run_to_store(scene, tmp_path / "c.zarr", log=None)
+    for name in ("x", "z", "u", "w", "p"):
+        assert np.array_equal(getattr(ref.state, name), getattr(resumed.state, name)), name
+    assert not np.array_equal(ref.state.p, no_reset.state.p), "the reset made no difference: test is void"
+    for group in ("gauges", "snapshots", "diagnostics"):
+        a, b = open_group(tmp_path / "ref.zarr", group), open_group(tmp_path / "b.zarr", group)
+        for name in a.variables:
+            assert np.array_equal(a[name].values, b[name].values, equal_nan=a[name].dtype.kind == "f"), name
