@@ -37,13 +37,26 @@ def _leading_crest(t, eta):
     return t_c, float(s[seg].max()), (float(t[lo]), float(t[hi]))
 
 
+@pytest.fixture(scope="module")
+def long_wave():
+    return simulate("long_wave")
+
+
+@pytest.mark.slow
+def test_long_wave_run_conserves_particles(long_wave):
+    """Outside the known celerity deviation: the run keeps every particle in the tank."""
+    assert_conserved(long_wave.diagnostics, long_wave.counts)
+
+
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason=(
     "known deviation of the paper scheme: the leading long wave runs ahead - crest speed 1.37 "
     "sqrt(g (h + a)) with the PND source relaxed by 0.2 (0.87 with 0.5); a pressure precursor "
-    "reaches x = 2 m at ~2.8 m/s. strict: this test fails the day the engine meets the 5% band"))
-def test_long_wave_celerity_sqrt_g_h_plus_a():
-    sim = simulate("long_wave")
+    "reaches x = 2 m at ~2.8 m/s. Tracked in space (81 snapshots) the crest leaves at 1.48 m/s "
+    "(1.01 c, t = 0.3-0.6 s) and then runs at ~2 m/s: born right, spreads ahead unphysically. "
+    "strict: this test fails the day the engine meets the 5% band"))
+def test_long_wave_celerity_sqrt_g_h_plus_a(long_wave):
+    sim = long_wave
     rec = sim.recorder
     t = np.asarray(rec.times)
     eta = np.asarray(rec.eta) - H  # recorded as the level of the surface, still water at z = H
@@ -56,5 +69,4 @@ def test_long_wave_celerity_sqrt_g_h_plus_a():
           f"t = {t2:.3f} s (x = {x2} m, a = {a2 * 1e3:.1f} mm, hump {hump2}); crest speed {speed:.3f} m/s, "
           f"sqrt(g (h + a)) = {c:.3f} m/s, ratio {speed / c:.3f}")
     assert 0.005 < a < 0.05  # a long wave of the intended size was made
-    assert_conserved(sim.diagnostics, sim.counts)
     assert speed / c == pytest.approx(1.0, abs=0.05)
