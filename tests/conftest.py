@@ -58,6 +58,20 @@ def assert_conserved(diagnostics, counts: dict[str, int]) -> None:
     assert int(np.max(np.asarray(diagnostics["wall_leaks"]))) == 0, "a particle crossed a wall"
 
 
+def assert_same_arrays(a: Path, b: Path, groups=("gauges", "snapshots", "diagnostics")) -> None:
+    """Every array of ``groups`` of store ``a`` equals that of store ``b``, bit for bit (same
+    variables, dtypes and shapes; NaN equal to NaN)."""
+    from mps.store import open_group
+
+    for group in groups:
+        da, db = open_group(a, group), open_group(b, group)
+        assert sorted(da.variables) == sorted(db.variables), group
+        for name in da.variables:
+            va, vb = da[name].values, db[name].values
+            assert va.dtype == vb.dtype and va.shape == vb.shape, (group, name, va.shape, vb.shape)
+            assert np.array_equal(va, vb, equal_nan=va.dtype.kind == "f"), f"{group}/{name} differs"
+
+
 @pytest.fixture(scope="session")
 def run_scene():
     """The :func:`simulate` helper as a fixture."""

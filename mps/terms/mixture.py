@@ -42,7 +42,8 @@ def mixture_viscosity(x, z, kind, nbr, count, re, nu, density_ratio, nu_out):
 def mixture_viscous_acceleration(x, z, u, w, kind, nbr, count, re, lap_coef, nu, density_ratio, nu_out, au, aw):
     """``mixture_viscosity`` and :func:`mps.terms.viscosity.viscous_acceleration` in one pass
     over the neighbours (both use re_lap at the same positions, and eq. 11 at particle i needs
-    only its own nu_mix,i):
+    only its own nu_mix,i). The step calls this one; the two separate kernels are its
+    reference (tests/unit/test_mixture.py):
 
         c_i = sum_j delta_sj w_ij / sum_j w_ij  (eqs. 13-14, liquid and solid j),
         nu_i = nu / sqrt(1 + (rho_s / rho_l) c_i)  (eq. 12),

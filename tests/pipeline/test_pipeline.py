@@ -22,6 +22,7 @@ import pytest
 import yaml
 
 from mps.store import is_complete, open_group, root_attrs
+from tests.conftest import assert_same_arrays
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
@@ -37,17 +38,23 @@ def _snakemake(work: Path, *args: str, timeout: float = 900) -> subprocess.Compl
                           timeout=timeout)
 
 
-def dry_run(work: Path) -> set[str]:
-    """Rules `snakemake -n` would run (the local rule `all` left out)."""
-    res = _snakemake(work, "-n")
+def dry_jobs(work: Path, *targets: str) -> dict[str, int]:
+    """Jobs per rule that `snakemake -n TARGETS` would run (the local rule `all` and the target
+    rules left out)."""
+    res = _snakemake(work, "-n", *targets)
     assert res.returncode == 0, res.stdout + res.stderr
     out = res.stdout + res.stderr
     if "Nothing to be done" in out:
-        return set()
-    stats = out.split("Job stats:", 1)[1]
-    rules = set(re.findall(r"^(\w+)\s+\d+\s*$", stats, flags=re.MULTILINE)) - {"total", "all"}
-    assert rules, out
-    return rules
+        return {}
+    stats = out.split("Job stats:", 1)[1].split("Reasons:", 1)[0]
+    counts = {m[0]: int(m[1]) for m in re.findall(r"^(\w+)\s+(\d+)\s*$", stats, flags=re.MULTILINE)}
+    assert counts, out
+    return {k: v for k, v in counts.items() if k not in ("total", "all", *targets)}
+
+
+def dry_run(work: Path) -> set[str]:
+    """Rules `snakemake -n` would run (the local rule `all` left out)."""
+    return set(dry_jobs(work))
 
 
 def copy_checkout(work: Path, names=("Snakefile", "workflow", "config", "mps")) -> Path:
@@ -251,27 +258,11 @@ def test_killed_job_resumes_from_its_checkpoint(quick, tmp_path):
     log = (work / "results/logs/run_multiphase.log").read_text()
     assert "resuming from checkpoint" in log, log[-2000:]
     assert root_attrs(store)["resumed_from"]["time"] > 0
-    reference = quick / target / "run.zarr"
-    for group in ("gauges", "snapshots", "diagnostics"):
-        a, b = open_group(reference, group), open_group(store, group)
-        for name in a.variables:
-            assert np.array_equal(a[name].values, b[name].values, equal_nan=a[name].dtype.kind == "f"), name
+    assert_same_arrays(quick / target / "run.zarr", store)
     assert not checkpoints.exists(), "checkpoints outlive the complete run"
 
 # --------------------------------------------------------------------------------------------- targets animations,
 # sensitivity and the report (README), on the runs of the quick pipeline above
-
-
-def dry_jobs(work: Path, *targets: str) -> dict[str, int]:
-    """Jobs per rule that `snakemake -n TARGETS` would run (target rules left out)."""
-    res = _snakemake(work, "-n", *targets)
-    assert res.returncode == 0, res.stdout + res.stderr
-    out = res.stdout + res.stderr
-    if "Nothing to be done" in out:
-        return {}
-    stats = out.split("Job stats:", 1)[1].split("Reasons:", 1)[0]
-    counts = {m[0]: int(m[1]) for m in re.findall(r"^(\w+)\s+(\d+)\s*$", stats, flags=re.MULTILINE)}
-    return {k: v for k, v in counts.items() if k not in ("total", "all", *targets)}
 
 
 @pytest.fixture(scope="module")

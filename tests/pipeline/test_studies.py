@@ -10,13 +10,12 @@ from __future__ import annotations
 
 import csv
 import math
-import re
 from pathlib import Path
 
 import pytest
 import yaml
 
-from tests.pipeline.test_pipeline import _snakemake, copy_checkout, edit_quick_config
+from tests.pipeline.test_pipeline import _snakemake, copy_checkout, dry_jobs, edit_quick_config
 
 pytestmark = pytest.mark.slow
 TARGETS = ("speed_accuracy", "stability")
@@ -39,20 +38,6 @@ def _rows(path: Path) -> list[dict]:
 
 def _float(v: str) -> float:
     return float(v) if v != "" else math.nan
-
-
-def dry_counts(work: Path, *targets: str) -> dict[str, int]:
-    """Jobs per rule that `snakemake -n TARGETS` would run (the target rules left out)."""
-    res = _snakemake(work, "-n", *targets)
-    assert res.returncode == 0, res.stdout + res.stderr
-    out = res.stdout + res.stderr
-    if "Nothing to be done" in out:
-        return {}
-    stats = out.split("Job stats:", 1)[1].split("Reasons:", 1)[0]
-    counts = {m[0]: int(m[1]) for m in re.findall(r"^(\w+)\s+(\d+)\s*$", stats, flags=re.MULTILINE)}
-    for name in ("total", "all", *TARGETS):
-        counts.pop(name, None)
-    return counts
 
 
 @pytest.fixture(scope="module")
@@ -117,14 +102,14 @@ def test_stability_table(studies, case):
 
 
 def test_completed_targets_are_up_to_date(studies):
-    assert dry_counts(studies, *TARGETS) == {}
+    assert dry_jobs(studies, *TARGETS) == {}
 
 
 def test_adding_a_point_reruns_only_that_point_and_its_chart(studies):
     point = {"scheme": "paper", "d0": 0.009, "rtol": 1.0e-8}
     original = edit_quick_config(studies, lambda c: c["speed_accuracy"]["dam_break"].update(points=[point]))
     try:
-        assert dry_counts(studies, *TARGETS) == {"speed_accuracy_run": 1, "speed_accuracy_dam_break": 1}
+        assert dry_jobs(studies, *TARGETS) == {"speed_accuracy_run": 1, "speed_accuracy_dam_break": 1}
     finally:
         (studies / "config/quick.yaml").write_text(original)
 
@@ -139,7 +124,7 @@ def test_adding_a_point_reruns_only_that_point_and_its_chart(studies):
 def test_config_edit_reruns_only_what_reads_it(studies, change, expected):
     original = edit_quick_config(studies, change)
     try:
-        assert dry_counts(studies, *TARGETS) == expected
+        assert dry_jobs(studies, *TARGETS) == expected
     finally:
         (studies / "config/quick.yaml").write_text(original)
 
@@ -149,7 +134,7 @@ def test_studies_code_edit_reruns_only_tables_and_charts(studies):
     original = path.read_text()
     path.write_text(original + "\n# an edit\n")
     try:
-        assert dry_counts(studies, *TARGETS) == {"speed_accuracy_dam_break": 1, "speed_accuracy_landslide": 1,
+        assert dry_jobs(studies, *TARGETS) == {"speed_accuracy_dam_break": 1, "speed_accuracy_landslide": 1,
                                                   "stability_summary": 1}
     finally:
         path.write_text(original)
@@ -163,7 +148,7 @@ def test_a_run_stopped_by_an_engine_watch_is_a_row(studies):
     original = edit_quick_config(studies, tight)
     try:
         n = len(_merged_config(studies)["stability"]["alpha_dt"]) * 2 * 2
-        assert dry_counts(studies, "stability") == {"stability_run": n, "stability_summary": 1}
+        assert dry_jobs(studies, "stability") == {"stability_run": n, "stability_summary": 1}
         res = _snakemake(studies, "-c2", "stability")
         assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]
         rows = _rows(studies / "results/tables/stability_dam_break.csv")

@@ -19,12 +19,12 @@ import numpy as np
 import pytest
 
 from mps.store import is_complete, open_group, root_attrs
+from tests.conftest import assert_same_arrays
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENE = ROOT / "config/scenes/dam_break.yaml"
 SETS = ["--set", "d0=0.01", "--set", "t_end=0.4", "--set", "output.checkpoint_interval_s=0.05",
         "--set", "output.snapshot_times_s=[0.1,0.2,0.3,0.4]"]
-GROUPS = ("gauges", "snapshots", "diagnostics")
 
 
 def _env(threads: int = 1) -> dict:
@@ -38,16 +38,6 @@ def _command(out: Path, *extra: str, sets=SETS) -> list[str]:
 def _run(out: Path, *extra: str, threads: int = 1, sets=SETS) -> subprocess.CompletedProcess:
     return subprocess.run(_command(out, *extra, sets=sets), cwd=ROOT, env=_env(threads), capture_output=True,
                           text=True, timeout=600)
-
-
-def assert_same_arrays(a: Path, b: Path) -> None:
-    for group in GROUPS:
-        da, db = open_group(a, group), open_group(b, group)
-        assert sorted(da.variables) == sorted(db.variables), group
-        for name in da.variables:
-            va, vb = da[name].values, db[name].values
-            assert va.dtype == vb.dtype and va.shape == vb.shape, (group, name, va.shape, vb.shape)
-            assert np.array_equal(va, vb, equal_nan=va.dtype.kind == "f"), f"{group}/{name} differs"
 
 
 @pytest.fixture(scope="module")

@@ -19,7 +19,7 @@ from mps.terms.density import PairList, particle_number_density
 from mps.terms.pressure_gradient import pressure_gradient_acceleration, pressure_gradient_pairs
 from mps.terms.source import pnd_source
 from mps.terms.surface import surface_by_pnd
-from tests.conftest import scene_path
+from tests.conftest import assert_same_arrays, scene_path
 
 
 def _advance(stepper, s, prm, steps):
@@ -119,7 +119,6 @@ def test_resumed_run_with_hierarchy_reuse_matches_uninterrupted_run(tmp_path, mo
     run; without the reset it would not."""
     from mps.checkpoint import Checkpoints
     from mps.run import run_to_store
-    from mps.store import open_group
 
     scene = load_scene(scene_path("dam_break"), ["d0=0.01", "t_end=0.2", "solver.amg_reuse_steps=3",
                                                  "output.checkpoint_interval_s=0.05",
@@ -147,7 +146,4 @@ def test_resumed_run_with_hierarchy_reuse_matches_uninterrupted_run(tmp_path, mo
     for name in ("x", "z", "u", "w", "p"):
         assert np.array_equal(getattr(ref.state, name), getattr(resumed.state, name)), name
     assert not np.array_equal(ref.state.p, no_reset.state.p), "the reset made no difference: test is void"
-    for group in ("gauges", "snapshots", "diagnostics"):
-        a, b = open_group(tmp_path / "ref.zarr", group), open_group(tmp_path / "b.zarr", group)
-        for name in a.variables:
-            assert np.array_equal(a[name].values, b[name].values, equal_nan=a[name].dtype.kind == "f"), name
+    assert_same_arrays(tmp_path / "ref.zarr", tmp_path / "b.zarr")
