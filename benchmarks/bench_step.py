@@ -10,6 +10,7 @@ next to the wall time: on a shared machine it is the steadier figure of the sing
 cases (it leaves out time spent waiting for a core), and the load average is printed too.
 
     python benchmarks/bench_step.py [--steps 100] [--threads 1,2] [--cases 0,1,2] [--quick]
+                                    [--set solver.amg_reuse_steps=3 ...]
 """
 
 from __future__ import annotations
@@ -76,10 +77,12 @@ def main() -> int:
     ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     ap.add_argument("--quick", action="store_true", help="only the 18k dam break, 1 thread, 30 steps")
     ap.add_argument("--cases", default=None, help="comma-separated case numbers (0: 18k, 1: 70k, 2: landslide)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="scene override added to every case (as in `python -m mps run --set`)")
     args = ap.parse_args()
     if args.child:
         case = CASES[int(args.child[0])]
-        print(json.dumps(measure(case[1], case[2], args.steps, args.warmup)))
+        print(json.dumps(measure(case[1], case[2] + args.set, args.steps, args.warmup)))
         return 0
     threads = [1] if args.quick else [int(t) for t in args.threads.split(",")]
     cases = [0] if args.quick else range(len(CASES))
@@ -90,8 +93,9 @@ def main() -> int:
     for nt in threads:
         for k in cases:
             env = dict(os.environ, NUMBA_NUM_THREADS=str(nt))
+            extra = [a for kv in args.set for a in ("--set", kv)]
             out = subprocess.run([sys.executable, __file__, "--child", str(k), "x", "--steps", str(steps),
-                                  "--warmup", str(args.warmup)], env=env, capture_output=True, text=True)
+                                  "--warmup", str(args.warmup), *extra], env=env, capture_output=True, text=True)
             if out.returncode != 0:
                 print(out.stderr, file=sys.stderr)
                 return 1

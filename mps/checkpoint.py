@@ -7,8 +7,8 @@ renamed into place) holding everything the remaining steps depend on:
 * ``state``: every array of :class:`mps.model.State` (positions, velocities, the pressure
   used as the next warm start, n*, surface flags, ...) in float64 as held in memory;
 * ``neighbors``: the Verlet list as it stands (entries, counts, the reference positions its
-  skin test measures from), so the resumed run rebuilds it exactly when the uninterrupted
-  one does: checkpointing never changes a result;
+  skin test measures from, the cell order that numbers the PPE rows), so the resumed run
+  rebuilds it exactly when the uninterrupted one does: checkpointing never changes a result;
 * ``gauges``, ``snapshots``, ``diagnostics``: the records so far, in the output layout.
 
 Root attributes hold time, step, wall time, stage timers and a fingerprint (scene, initial
@@ -109,7 +109,8 @@ class Checkpoints:
         state = xr.Dataset({k: ("particle", v) for k, v in _state_arrays(s).items()})
         nl = stepper.neighbors
         neighbors = xr.Dataset({"nbr": (("particle", "slot"), nl.nbr), "count": ("particle", nl.count),
-                                "x_ref": ("particle", nl.x_ref), "z_ref": ("particle", nl.z_ref)},
+                                "x_ref": ("particle", nl.x_ref), "z_ref": ("particle", nl.z_ref),
+                                "order": ("particle", nl.cell_items)},
                                attrs={"stale": int(nl.stale), "builds": int(nl.builds)})
         root = dict(attrs)
         root.update(fingerprint=self.fingerprint, time=float(s.time), step=int(s.step),
@@ -138,6 +139,7 @@ class Checkpoints:
         nl.count[:] = nb["count"].values
         nl.x_ref[:] = nb["x_ref"].values
         nl.z_ref[:] = nb["z_ref"].values
+        nl.cell_items[:] = nb["order"].values  # the PPE row order (NeighborList.order)
         nl.stale = bool(nb.attrs["stale"])
         nl.builds = int(nb.attrs["builds"])
         stepper.stage_seconds.update({k: float(v) for k, v in attrs["stage_seconds"].items()})

@@ -3,7 +3,7 @@
 ``build(x, z, radius, ...)`` fills ``nbr[i, :count[i]]`` with every j != i closer than
 ``radius``. The list is built with a skin (radius = largest r_e + skin) and stays valid while
 no particle has moved more than skin/2 since the build (:class:`NeighborList` tracks that);
-kernels filter pairs by their own r_e. Capacity is fixed; on overflow the Python side doubles
+kernels filter pairs by their own r_e. Capacity is fixed; on overflow the Python side grows
 it and rebuilds (never inside jitted code).
 """
 
@@ -12,9 +12,16 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+# cell width without a lattice: the list radius / 3 (18k dam-break rebuild: 6.0 ms with cells
+# one radius wide and a 3 x 3 stencil; 3.4 / 3.2 ms with radius / 2 / radius / 3, branch-free
+# fill from sorted coordinates)
+CELLS_PER_RADIUS = 3
+
 
 @njit(cache=True)
-def _bin(x, z, xmin, zmin, cell, nx, nz, cell_of, cell_start, cell_items):
+def _bin(x, z, xmin, zmin, cell, nx, nz, cell_of, cell_start, cell_items, xs, zs):
+    """Counting sort of the particles by cell (column-major: c = cx * nz + cz); ``xs, zs``
+    get the coordinates in that order, so the search reads each stencil contiguously."""
     n = x.shape[0]
     ncell = nx * nz
     for c in range(ncell + 1):
@@ -32,36 +39,43 @@ def _bin(x, z, xmin, zmin, cell, nx, nz, cell_of, cell_start, cell_items):
     fill = cell_start[:ncell].copy()
     for i in range(n):
         c = cell_of[i]
-        cell_items[fill[c]] = i
-        fill[c] += 1
+        s = fill[c]
+        cell_items[s] = i
+        xs[s] = x[i]
+        zs[s] = z[i]
+        fill[c] = s + 1
 
 
 @njit(cache=True, parallel=True)
-def _search(x, z, radius, nx, nz, cell_of, cell_start, cell_items, nbr, count):
-    n = x.shape[0]
+def _search(xs, zs, reach, radius, nx, nz, cell_of, cell_start, cell_items, nbr, count):
+    """Every j != i closer than ``radius`` into ``nbr[i, :count[i]]``. Cells are at least
+    radius/reach wide, so the stencil is (2 reach + 1)^2 cells; in one cell column the stencil's cells are
+    consecutive, i.e. one contiguous run of the sorted arrays. The candidate is written before
+    the test and kept by advancing k (no branch to mispredict), so the list is valid only while
+    k < capacity: returns the largest count if some particle reached the capacity, else 0."""
+    n = xs.shape[0]
     cap = nbr.shape[1]
+    last = cap - 1
     r2max = radius * radius
     overflow = 0
-    for i in prange(n):
+    for si in prange(n):  # in cell order: consecutive particles share their stencil
+        i = cell_items[si]
+        xi = xs[si]
+        zi = zs[si]
         c = cell_of[i]
         cx = c // nz
         cz = c - cx * nz
+        z_lo = max(cz - reach, 0)
+        z_hi = min(cz + reach + 1, nz)
         k = 0
-        for ax in range(max(cx - 1, 0), min(cx + 2, nx)):
-            for az in range(max(cz - 1, 0), min(cz + 2, nz)):
-                cc = ax * nz + az
-                for s in range(cell_start[cc], cell_start[cc + 1]):
-                    j = cell_items[s]
-                    if j == i:
-                        continue
-                    dx = x[j] - x[i]
-                    dz = z[j] - z[i]
-                    if dx * dx + dz * dz < r2max:
-                        if k < cap:
-                            nbr[i, k] = j
-                        k += 1
+        for ax in range(max(cx - reach, 0), min(cx + reach + 1, nx)):
+            for s in range(cell_start[ax * nz + z_lo], cell_start[ax * nz + z_hi]):
+                dx = xs[s] - xi
+                dz = zs[s] - zi
+                nbr[i, min(k, last)] = cell_items[s]
+                k += (dx * dx + dz * dz < r2max) & (s != si)
         count[i] = k
-        if k > cap:
+        if k >= cap:
             overflow = max(overflow, k)
     return overflow
 
@@ -81,18 +95,31 @@ class NeighborList:
     """Verlet-style list: rebuilt when the largest displacement exceeds skin/2."""
 
     def __init__(self, n: int, radius: float, skin: float, box: tuple[float, float, float, float],
-                 capacity: int = 48):
+                 capacity: int = 48, lattice: float | None = None):
+        """``lattice``: the particle spacing d0 of a scene laid on a square lattice whose sites
+        include the box corner (xmin, zmin). Cells are then one d0 wide and centred on the
+        sites, so the cell order (:attr:`order`) is lattice order (column by column, upward)
+        for particles near their sites; the stencil reaches ceil(radius / d0) cells each way.
+        Without it cells are a third of the list radius wide."""
         self.radius = radius  # largest interaction radius served [m]
         self.skin = skin
         self.list_radius = radius + skin
         xmin, xmax, zmin, zmax = box
-        self.xmin, self.zmin = xmin, zmin
-        self.cell = self.list_radius
-        self.nx = max(1, int(np.ceil((xmax - xmin) / self.cell)))
-        self.nz = max(1, int(np.ceil((zmax - zmin) / self.cell)))
+        if lattice:
+            self.cell = float(lattice)
+            self.xmin, self.zmin = xmin - 0.5 * lattice, zmin - 0.5 * lattice
+            self.reach = int(np.ceil(self.list_radius / self.cell))
+        else:
+            self.cell = self.list_radius / CELLS_PER_RADIUS
+            self.xmin, self.zmin = xmin, zmin
+            self.reach = CELLS_PER_RADIUS
+        self.nx = max(1, int(np.ceil((xmax - self.xmin) / self.cell)))
+        self.nz = max(1, int(np.ceil((zmax - self.zmin) / self.cell)))
         self.cell_of = np.empty(n, dtype=np.int64)
         self.cell_start = np.empty(self.nx * self.nz + 1, dtype=np.int64)
-        self.cell_items = np.empty(n, dtype=np.int64)
+        self.cell_items = np.empty(n, dtype=np.int64)  # the particles in cell order
+        self.x_sorted = np.empty(n)
+        self.z_sorted = np.empty(n)
         self.nbr = np.empty((n, capacity), dtype=np.int32)
         self.count = np.zeros(n, dtype=np.int32)
         self.x_ref = np.empty(n)
@@ -102,10 +129,10 @@ class NeighborList:
 
     def build(self, x: np.ndarray, z: np.ndarray) -> None:
         _bin(x, z, self.xmin, self.zmin, self.cell, self.nx, self.nz, self.cell_of, self.cell_start,
-             self.cell_items)
+             self.cell_items, self.x_sorted, self.z_sorted)
         while True:
-            need = _search(x, z, self.list_radius, self.nx, self.nz, self.cell_of, self.cell_start,
-                           self.cell_items, self.nbr, self.count)
+            need = _search(self.x_sorted, self.z_sorted, self.reach, self.list_radius, self.nx, self.nz,
+                           self.cell_of, self.cell_start, self.cell_items, self.nbr, self.count)
             if need == 0:
                 break
             self.nbr = np.empty((len(x), int(need * 1.25) + 8), dtype=np.int32)
@@ -113,6 +140,12 @@ class NeighborList:
         self.z_ref[:] = z
         self.builds += 1
         self.stale = False
+
+    @property
+    def order(self) -> np.ndarray:
+        """The particles in cell order at the last build (column by column of cells, upward
+        in each): lattice order for a lattice-like arrangement. The PPE rows follow it."""
+        return self.cell_items
 
     def ensure_valid(self, x: np.ndarray, z: np.ndarray) -> None:
         """Rebuild if any particle moved more than skin/2 since the last build."""

@@ -52,15 +52,23 @@ def _pair_inverse_density(rho, kind, i, j):
 
 
 @njit(cache=True)
-def number_rows(kind, is_surface, row_of):
-    """row_of[i] = PPE row of particle i, -1 if it has none; returns the row count."""
-    m = 0
+def number_rows(kind, is_surface, order, row_of):
+    """row_of[i] = PPE row of particle i, -1 if it has none; returns the row count. Rows are
+    numbered in ``order``, a permutation of the particles. The stepper passes the neighbour
+    list's cell order (:class:`mps.neighbors.NeighborList`, cells narrower than d0, column by
+    column), i.e. lattice order: a row's ~12 neighbours then split ~6 below and ~6 above the
+    diagonal, which the fixed-width halves of the solvers' finest level (``_ell_halves``) are
+    made for. Measured on a landslide PPE at t = 1 s numbered by particle index (rows of 0-15
+    lower entries, 9,084 of 11,285 rows longer than the halves): the fine-level spmv took
+    0.36 ms against 0.17 ms on a lattice-ordered dam-break PPE of 14,796 rows."""
     for i in range(kind.shape[0]):
+        row_of[i] = -1
+    m = 0
+    for q in range(order.shape[0]):
+        i = order[q]
         if kind[i] != KIND_DUMMY and not is_surface[i]:
             row_of[i] = m
             m += 1
-        else:
-            row_of[i] = -1
     return m
 
 
@@ -296,12 +304,14 @@ class PPEAssembler:
         self.particle_of_row = np.empty(n, dtype=np.int64)
         self.indices = np.empty(0, dtype=np.int64)
         self.data = np.empty(0)
+        self.index_order = np.arange(n, dtype=np.int64)
 
     def assemble(self, x, z, kind, rho, source, is_surface, nbr, count, re, lap_coef,
-                 compressibility=0.0) -> PPESystem:
-        """Rows of the non-dummy, non-surface particles; ``source`` is b per particle
+                 compressibility=0.0, order=None) -> PPESystem:
+        """Rows of the non-dummy, non-surface particles, numbered in ``order`` (default: by
+        particle index; see :func:`number_rows`); ``source`` is b per particle
         (:mod:`mps.terms.source`); ``compressibility`` (kappa/dt^2) is added to the diagonal."""
-        m = number_rows(kind, is_surface, self.row_of)
+        m = number_rows(kind, is_surface, self.index_order if order is None else order, self.row_of)
         _row_sizes(x, z, kind, self.row_of, nbr, count, re, self.row_size)
         nnz = _prefix(self.row_size, m, self.indptr)
         if nnz > len(self.data):
@@ -313,15 +323,16 @@ class PPEAssembler:
                          self.particle_of_row[:m])
 
     def assemble_pairs(self, kind, rho, source, is_surface, pair_j, pair_w, pair_count, lap_coef,
-                       compressibility=0.0, split=False) -> PPESystem:
+                       compressibility=0.0, split=False, order=None) -> PPESystem:
         """:meth:`assemble` from the PND pair list of :func:`mps.terms.density.pnd_and_pairs`
         (weights for re = re_pnd, so only when the PPE radius is re_pnd): the same system.
         ``split=True`` assembles straight into the split CSR of the numba solvers (no CSR pass,
         no conversion; the CSR is built only if asked for, :class:`PPESystem`)."""
+        order = self.index_order if order is None else order
         if split:
             return self._assemble_split(kind, rho, source, is_surface, pair_j, pair_w, pair_count, lap_coef,
-                                        compressibility)
-        m = number_rows(kind, is_surface, self.row_of)
+                                        compressibility, order)
+        m = number_rows(kind, is_surface, order, self.row_of)
         _row_sizes_pairs(kind, self.row_of, pair_j, pair_w, pair_count, self.row_size)
         nnz = _prefix(self.row_size, m, self.indptr)
         if nnz > len(self.data):
@@ -333,7 +344,7 @@ class PPEAssembler:
                          self.particle_of_row[:m])
 
     def _assemble_split(self, kind, rho, source, is_surface, pair_j, pair_w, pair_count, lap_coef,
-                        compressibility) -> PPESystem:
+                        compressibility, order) -> PPESystem:
         if not hasattr(self, "s_ptr"):
             n = len(self.row_of)
             self.s_ptr = np.empty(n + 1, dtype=np.int32)
@@ -343,7 +354,7 @@ class PPEAssembler:
             self.s_diag = np.empty(n)
             self.s_col = np.empty(0, dtype=np.int32)
             self.s_val = np.empty(0)
-        m = number_rows(kind, is_surface, self.row_of)
+        m = number_rows(kind, is_surface, order, self.row_of)
         _split_sizes_pairs(kind, self.row_of, pair_j, pair_w, pair_count, self.s_lower, self.s_upper)
         off = _split_prefix(self.s_lower, self.s_upper, m, self.s_ptr, self.s_mid)
         if off + 1 > len(self.s_val):
@@ -1419,12 +1430,12 @@ def _with_fine_level(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, Rp, Rr, Rv, ptr, mid, co
     return Bp, Bm, Bc, Bv, Bd, Bdinv, Qc, Qv, Sp, Sr, Sv
 
 
-SA_REUSE = 1  # solves per AMG hierarchy in the stepper; 1 = rebuild every step, no cross-step
-# state (the default). Measured with reuse 3 (18k dam break, 1 thread): -4 ms of process CPU
-# per step (26.5 -> 22.6 ms, load ~5) for +0.55 CG iterations per solve; but the solutions then
-# differ at solver-tolerance level, and the noisy two-layer validation moved from 1.025 to
-# 1.063 (top sediment row; band 5%; with reuse 1 and rtol 5e-9 / 2e-8 it gives 1.009 / 1.041,
-# with reuse 3: 1.030 / 1.046 at rtol 5e-9 / 1e-9), so it is opt-in: SACGSolver(n, reuse=3)
+SA_REUSE = 4  # solves per AMG hierarchy in the stepper (the scene default, solver.amg_reuse_steps,
+# is the same 4); 1 = rebuild every step. Measured (18k dam break, 1 thread, beside another job):
+# PPE iterations 9.5 / 9.8 / 10.1 / 10.2 / 10.3 for reuse 1 / 2 / 3 / 4 / 6, solve 18.7 -> ~12 ms
+# per step from reuse 2 on (the ~5.6 ms setup amortised). Solutions differ from reuse 1 at
+# solver-tolerance level; the two-layer validation, sampled every 0.002 s, gives 1.039 / 1.034
+# / 1.032 (top sediment row) for reuse 1 / 2 / 3: that change is inside its own noise.
 
 
 class SACGSolver:

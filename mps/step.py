@@ -47,7 +47,7 @@ class Stepper:
     def __init__(self, state: State, params: Params, box: tuple[float, float, float, float]):
         self.params = params
         # skin: a step moves a particle ~alpha_dt d0; rebuild when any has moved skin/2
-        self.neighbors = NeighborList(state.n, params.re_max, skin=0.5 * params.d0, box=box)
+        self.neighbors = NeighborList(state.n, params.re_max, skin=0.5 * params.d0, box=box, lattice=params.d0)
         self.ppe = PPEAssembler(state.n)
         self.pairs = PairList(state.n, self.neighbors.nbr.shape[1])  # pairs within re_pnd, per step
         # sa_cg: an SACGSolver; with solver.amg_reuse_steps > 1 it carries its AMG hierarchy
@@ -132,10 +132,10 @@ class Stepper:
             pnd_source(s.n_star, prm.n0, dt, prm.scheme.source_relaxation, s.source)
         if self.ppe_on_pairs:
             system = self.ppe.assemble_pairs(s.kind, s.rho, s.source, s.is_surface, pl.j, pl.w, pl.count,
-                                             self.lap_coef_ppe, split=self.ppe_split)
+                                             self.lap_coef_ppe, split=self.ppe_split, order=nl.order)
         else:
             system = self.ppe.assemble(s.x, s.z, s.kind, s.rho, s.source, s.is_surface, nl.nbr, nl.count,
-                                       self.re_ppe, self.lap_coef_ppe)
+                                       self.re_ppe, self.lap_coef_ppe, order=nl.order)
         x0 = s.p[system.particle_of_row]  # warm start from the previous pressure
         clock.lap("ppe_assembly")
         sol, iterations, residual = self.solve(system, x0, prm.rtol, prm.max_iterations)

@@ -130,7 +130,7 @@ properties:
       method: {description: "PPE solver from mps.pressure.SOLVERS", type: string, default: sa_cg}
       rtol: {description: "relative residual |b - A p| / |b|", type: number, exclusiveMinimum: 0, maximum: 0.1, default: 1.0e-8}
       max_iterations: {type: integer, minimum: 1, default: 5000}
-      amg_reuse_steps: {description: "sa_cg only: consecutive steps that share one AMG hierarchy (1 = rebuilt every step; more is faster, results move at solver-tolerance level and depend on the checkpoint times, where the hierarchy is rebuilt)", type: integer, minimum: 1, maximum: 10, default: 1}
+      amg_reuse_steps: {description: "sa_cg only: consecutive steps that share one AMG hierarchy (1 = rebuilt every step; default 4: every solve still meets rtol on its own matrix, the results move at solver-tolerance level against 1 and depend on the checkpoint times, where the hierarchy is rebuilt)", type: integer, minimum: 1, maximum: 10, default: 4}
   gauges:
     type: object
     additionalProperties: false

@@ -20,3 +20,19 @@ def test_snakefmt_clean():
     r = subprocess.run([str(BIN / "snakefmt"), "--check", "Snakefile", "workflow"], cwd=ROOT,
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_conda_env_lists_the_package_dependencies():
+    """workflow/envs/mps.yaml (--use-conda) carries every runtime dependency of pyproject.toml
+    and of its `pipeline` extra's animation encoder, with the same lower bounds."""
+    import tomllib
+
+    import yaml
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    wanted = list(project["dependencies"]) + [d for d in project["optional-dependencies"]["pipeline"]
+                                               if d.startswith("imageio-ffmpeg")]
+    env = yaml.safe_load((ROOT / "workflow" / "envs" / "mps.yaml").read_text())
+    listed = {str(d).replace(" ", "") for d in env["dependencies"]}
+    missing = [d for d in wanted if d.replace(" ", "") not in listed]
+    assert not missing, f"workflow/envs/mps.yaml lacks {missing}"

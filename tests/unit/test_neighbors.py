@@ -19,8 +19,8 @@ def _brute(x, z, radius):
     return [set(np.nonzero(row)[0].tolist()) for row in close]
 
 
-def _check(x, z, radius, capacity):
-    nl = NeighborList(len(x), radius, skin=0.0, box=BOX, capacity=capacity)
+def _check(x, z, radius, capacity, lattice=None):
+    nl = NeighborList(len(x), radius, skin=0.0, box=BOX, capacity=capacity, lattice=lattice)
     nl.build(x, z)
     assert nl.nbr.shape[1] >= nl.count.max(initial=0)  # capacity grew on overflow
     found = [set(nl.nbr[i, : nl.count[i]].tolist()) for i in range(len(x))]
@@ -45,14 +45,15 @@ def point_sets(draw):
         pts = rng.uniform([0.0, 0.0], [1.0, 0.5], size=(n, 2))
     radius = draw(st.sampled_from([0.021, 0.05, 0.12]))
     capacity = draw(st.sampled_from([1, 4, 48]))
-    return pts[:, 0].copy(), pts[:, 1].copy(), radius, capacity
+    lattice = draw(st.sampled_from([None, 0.004, 0.01, 0.05]))  # cells of d0, or radius / 3
+    return pts[:, 0].copy(), pts[:, 1].copy(), radius, capacity, lattice
 
 
 @settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(point_sets())
 def test_neighbour_search_equals_brute_force(case):
-    x, z, radius, capacity = case
-    _check(x, z, radius, capacity)
+    x, z, radius, capacity, lattice = case
+    _check(x, z, radius, capacity, lattice)
 
 
 def test_capacity_overflow_is_reallocated():
@@ -74,6 +75,21 @@ def test_lattice_neighbour_counts():
         nl = NeighborList(len(x), re, skin=0.0, box=(0.0, 0.2, 0.0, 0.2))
         nl.build(x, z)
         assert nl.count[centre] == expected
+
+
+def test_lattice_cells_give_lattice_order():
+    """With lattice = d0 the cell order is lattice order (column by column, upward) even when
+    every particle is displaced by up to 0.3 d0 from its site."""
+    d0 = 0.01
+    ii, jj = np.meshgrid(np.arange(30), np.arange(12), indexing="ij")
+    rng = np.random.default_rng(3)
+    x = (ii * d0).ravel() + rng.uniform(-0.3, 0.3, ii.size) * d0
+    z = (jj * d0).ravel() + rng.uniform(-0.3, 0.3, ii.size) * d0
+    shuffle = rng.permutation(ii.size)
+    x, z = x[shuffle], z[shuffle]
+    nl = NeighborList(len(x), 3.1 * d0, skin=0.5 * d0, box=(0.0, 0.29, 0.0, 0.11), lattice=d0)
+    nl.build(x, z)
+    assert np.array_equal(shuffle[nl.order], np.arange(ii.size))  # site (i, j) is number 12 i + j
 
 
 def test_rebuild_only_after_half_skin_displacement():

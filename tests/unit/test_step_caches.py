@@ -76,6 +76,56 @@ def test_pair_list_gives_the_reference_pnd_ppe_and_gradient_bit_for_bit(moving):
             assert np.array_equal(a_ref, a_new)
 
 
+def _pnd_ppe(s, prm, nl, order):
+    pl = PairList(s.n, nl.nbr.shape[1])
+    n_star = np.empty(s.n)
+    pl.fill(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_star)
+    surf = np.zeros(s.n, dtype=np.bool_)
+    surface_by_pnd(n_star, s.kind, prm.beta * prm.n0, surf)
+    b = np.empty(s.n)
+    pnd_source(n_star, prm.n0, 1.0e-4, 0.2, b)
+    return PPEAssembler(s.n).assemble_pairs(s.kind, s.rho, b, surf, pl.j, pl.w, pl.count, prm.lap_coef_pnd,
+                                            split=True, order=order)
+
+
+def _fraction_in_ell_halves(system):
+    from mps.pressure import HALF_ELL_WIDTH
+
+    ptr, mid = _split(system)[:2]
+    lower, upper = mid - ptr[:-1], ptr[1:] - mid
+    return float(np.mean((lower <= HALF_ELL_WIDTH) & (upper <= HALF_ELL_WIDTH)))
+
+
+def test_ppe_rows_in_cell_order_are_a_permutation_of_the_index_ordered_system(moving):
+    """The stepper numbers PPE rows in the neighbour list's cell order (number_rows): the same
+    system as numbered by particle index, with rows and columns permuted."""
+    s, prm, st = moving
+    nl = st.neighbors
+    assert sorted(nl.order.tolist()) == list(range(s.n))  # a permutation of the particles
+    by_index = _pnd_ppe(s, prm, nl, None)
+    ordered = _pnd_ppe(s, prm, nl, nl.order)
+    row_in_index = {int(q): r for r, q in enumerate(by_index.particle_of_row)}
+    assert sorted(row_in_index) == sorted(ordered.particle_of_row.tolist())
+    perm = np.array([row_in_index[int(q)] for q in ordered.particle_of_row])
+    assert abs(ordered.to_scipy() - by_index.to_scipy()[perm][:, perm]).max() == 0.0
+    assert np.array_equal(ordered.b, by_index.b[perm])
+
+
+def test_cell_ordered_landslide_rows_fit_the_ell_halves():
+    """Why the rows follow the cell order: on the landslide (d0 = 0.025, after 200 steps) the
+    rows numbered by particle index split their entries unevenly below/above the diagonal
+    (measured: 73% within HALF_ELL_WIDTH on both sides), in cell order 98% are."""
+    sim = setup(load_scene(scene_path("landslide"), ["d0=0.025"]))
+    s, prm = sim.state, sim.params
+    st = Stepper(s, prm, sim.bounds.box)
+    _advance(st, s, prm, 200)
+    nl = st.neighbors
+    nl.ensure_valid(s.x, s.z)
+    by_index = _fraction_in_ell_halves(_pnd_ppe(s, prm, nl, None))
+    ordered = _fraction_in_ell_halves(_pnd_ppe(s, prm, nl, nl.order))
+    assert ordered >= 0.95 and ordered > by_index + 0.1, (by_index, ordered)
+
+
 def test_reused_hierarchy_meets_rtol_and_reset_rebuilds(moving):
     s, prm, st = moving
     assert isinstance(st.solve, SACGSolver)

@@ -30,11 +30,14 @@ def test_two_layer_hydrostatic_layered_rho_g_dz(tmp_path):
     """Sediment (2650 kg/m^3) 0.1 m thick under 0.1 m of water, 2 s at rest, d0 = 0.01 m.
 
     Pressure of the top sediment row (just below the interface) and of the bottom sediment
-    row, averaged over the last second (snapshots every 0.02 s), within 5% of the layered
-    sums rho_l g h_l + rho_s g (0.1 - z). Measured when this test was written: 1.037 (noise
-    std/mean 0.16) and 1.023 (0.08).
+    row, averaged over the last second, within 5% of the layered sums rho_l g h_l +
+    rho_s g (0.1 - z). Sampled every 0.002 s (501 snapshots, ~every second step): the
+    pressure noise (std/mean 0.15-0.18 for the top row) decorrelates within a few steps, so
+    dense sampling is what makes the mean a stable number. Sampled every 0.02 s the top-row
+    mean scattered over 1.033-1.063 across runs differing only at solver-tolerance level
+    (rtol 0.7e-8 / 1.4e-8, AMG reuse 1-3); sampled every 0.002 s, over 1.027-1.040.
     """
-    times = [0.0] + [round(1.0 + 0.02 * i, 2) for i in range(51)]
+    times = [0.0] + [round(1.0 + 0.002 * i, 3) for i in range(501)]
     store = _run(tmp_path, "config/scenes/two_layer.yaml", "two_layer",
                  [f"output.snapshot_times_s={times}"])
     snaps = open_group(store, "snapshots")
