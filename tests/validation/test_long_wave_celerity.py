@@ -1,14 +1,22 @@
-"""Long-wave celerity (config/scenes/long_wave.yaml): crest speed between two gauges against
-c = sqrt(g (h + a)), h = 0.2 m, a = measured crest height (SPEC section 5).
+"""Long-wave celerity (config/scenes/long_wave.yaml): speed of the leading long wave between two
+gauges (x = 1 m and 2 m) against c = sqrt(g (h + a)), h = 0.2 m, a = measured crest height
+(SPEC section 5).
 
 Measurement rule (stated once): each gauge record eta(t) (the engine's water-level rule, every
-0.01 s) is smoothed by a 0.09 s running mean to remove the d0-scale jitter of surface particles;
-the leading crest is the maximum of the first hump, the stretch from where the smoothed record
-first exceeds half of its overall maximum until it next falls below that half; its crest time is
-the eta-weighted centroid of that hump (robust to the noise at its top). Crest speed =
-(x2 - x1) / (t2 - t1); a = mean of the two smoothed crest heights. Tolerance 5% (the brief):
-the amplitude dispersion of an a/h ~ 0.1 wave is itself ~5%, so a looser band would not tell
-sqrt(g h) from sqrt(g (h + a)).
+0.01 s) is smoothed by a 0.09 s running mean to remove the d0-scale jitter of surface particles.
+The leading hump is the stretch from where the smoothed record first exceeds half of its overall
+maximum until it next falls below that half; it must end a full smoothing window before the record
+does (a hump cut by t_end biases every time taken from it). Its crest height a_i is the maximum of the smoothed
+record over the hump; its front time is when the smoothed record first rises through a_i / 2
+(linear interpolation between samples). Wave speed = (x2 - x1) / (t2 - t1) of the front times;
+a = mean of the two crest heights. Tolerance 5% (the brief): the amplitude dispersion of an
+a/h ~ 0.1 wave is itself ~5%, so a looser band would not tell sqrt(g h) from sqrt(g (h + a)).
+
+Why the front and not the crest: the hump released by the column is not yet a solitary wave
+between the gauges. The Boussinesq reference of the same release (tests/validation/boussinesq.py)
+gives a front speed of 0.997 c but a crest (hump centroid) speed of 0.936 c - dispersion still
+slows the crest - so a crest rule would fail a correct solver. The front (the steepest part of
+the record, and the first to pass) is also the least sensitive to surface noise.
 """
 
 from __future__ import annotations
@@ -16,7 +24,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.conftest import G, assert_conserved, simulate
+from tests.conftest import G, assert_conserved, scene_path, simulate
+from tests.validation.boussinesq import column_release
 
 H = 0.2
 
@@ -25,16 +34,49 @@ def _smooth(eta, k=9):
     return np.convolve(eta, np.ones(k) / k, mode="same")
 
 
-def _leading_crest(t, eta):
+def _leading_hump(eta):
+    """(smoothed record, first and last index of the leading hump) - see the module docstring."""
     s = _smooth(eta)
     half = 0.5 * s.max()
     lo = int(np.argmax(s > half))
     hi = lo
     while hi + 1 < len(s) and s[hi + 1] > half:
         hi += 1
+    assert hi + 9 < len(s), "the leading hump is cut by t_end (or by the smoothing edge)"
+    return s, lo, hi
+
+
+def _front(t, eta):
+    """(front time at half crest height, crest height a_i, hump centroid time) of one record."""
+    s, lo, hi = _leading_hump(eta)
+    a = float(s[lo:hi + 1].max())
+    j = int(np.argmax(s > 0.5 * a))
+    t_front = float(t[j - 1] + (0.5 * a - s[j - 1]) / (s[j] - s[j - 1]) * (t[j] - t[j - 1]))
     seg = slice(lo, hi + 1)
-    t_c = float(np.sum(t[seg] * s[seg]) / np.sum(s[seg]))
-    return t_c, float(s[seg].max()), (float(t[lo]), float(t[hi]))
+    return t_front, a, float(np.sum(t[seg] * s[seg]) / np.sum(s[seg]))
+
+
+def _speeds(t, eta, x1, x2):
+    """(front speed / c, crest-centroid speed / c, a) from the two records eta[:, 0:2]."""
+    (tf1, a1, tc1), (tf2, a2, tc2) = (_front(t, eta[:, g]) for g in range(2))
+    a = 0.5 * (a1 + a2)
+    c = np.sqrt(G * (H + a))
+    return (x2 - x1) / (tf2 - tf1) / c, (x2 - x1) / (tc2 - tc1) / c, a
+
+
+def test_reference_obeys_the_front_rule_and_not_the_crest_rule():
+    """The Boussinesq reference of the scene's release: front speed within 5% of c, crest speed
+    not (so the front rule is the one the physics obeys at these gauges)."""
+    from mps.scene import load_scene
+
+    scene = load_scene(scene_path("long_wave"), [])
+    column = scene["fluid"][0]["rectangle"]
+    t, eta = column_release(column["z_m"][1] - H, column["x_m"][1], H, scene["layout"]["width_m"],
+                            scene["t_end"], scene["gauges"]["x_m"])
+    front, crest, a = _speeds(t, eta, *scene["gauges"]["x_m"])
+    print(f"Boussinesq reference: a = {a * 1e3:.1f} mm, front {front:.3f} c, crest {crest:.3f} c")
+    assert front == pytest.approx(1.0, abs=0.02)
+    assert crest < 0.95
 
 
 @pytest.fixture(scope="module")
@@ -50,10 +92,11 @@ def test_long_wave_run_conserves_particles(long_wave):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason=(
-    "known deviation of the paper scheme: the leading long wave runs ahead - crest speed 1.37 "
-    "sqrt(g (h + a)) with the PND source relaxed by 0.2 (0.87 with 0.5); a pressure precursor "
-    "reaches x = 2 m at ~2.8 m/s. Tracked in space (81 snapshots) the crest leaves at 1.48 m/s "
-    "(1.01 c, t = 0.3-0.6 s) and then runs at ~2 m/s: born right, spreads ahead unphysically. "
+    "known deviation of the paper scheme: the front of the long wave runs ahead of the physics. "
+    "d0 = 0.01, 4 m tank: front speed 1.24 c (Boussinesq reference 0.997 c), crest 20 mm at both "
+    "gauges (reference 28 and 24 mm), the first 20% of the crest reaches 2 m at ~2.1 m/s "
+    "(reference 1.5 m/s); converging slowly with d0 (front 1.49/1.45/1.27/1.07 c at d0 = "
+    "0.0125/0.01/0.0075/0.005, 3 m tank); stabilized 1.34 c, source relaxation 0.5 1.22 c. "
     "strict: this test fails the day the engine meets the 5% band"))
 def test_long_wave_celerity_sqrt_g_h_plus_a(long_wave):
     sim = long_wave
@@ -61,12 +104,8 @@ def test_long_wave_celerity_sqrt_g_h_plus_a(long_wave):
     t = np.asarray(rec.times)
     eta = np.asarray(rec.eta) - H  # recorded as the level of the surface, still water at z = H
     x1, x2 = rec.x_abs
-    (t1, a1, hump1), (t2, a2, hump2) = (_leading_crest(t, eta[:, g]) for g in range(2))
-    a = 0.5 * (a1 + a2)
-    speed = (x2 - x1) / (t2 - t1)
-    c = np.sqrt(G * (H + a))
-    print(f"long wave: crests at t = {t1:.3f} s (x = {x1} m, a = {a1 * 1e3:.1f} mm, hump {hump1}) and "
-          f"t = {t2:.3f} s (x = {x2} m, a = {a2 * 1e3:.1f} mm, hump {hump2}); crest speed {speed:.3f} m/s, "
-          f"sqrt(g (h + a)) = {c:.3f} m/s, ratio {speed / c:.3f}")
+    front, crest, a = _speeds(t, eta, x1, x2)
+    print(f"long wave: a = {a * 1e3:.1f} mm; front speed {front:.3f} sqrt(g (h + a)), "
+          f"crest (hump centroid) {crest:.3f}")
     assert 0.005 < a < 0.05  # a long wave of the intended size was made
-    assert speed / c == pytest.approx(1.0, abs=0.05)
+    assert front == pytest.approx(1.0, abs=0.05)
