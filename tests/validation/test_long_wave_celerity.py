@@ -96,8 +96,10 @@ def test_long_wave_run_conserves_particles(long_wave):
     "d0 = 0.01, 4 m tank: front speed 1.24 c (Boussinesq reference 0.997 c), crest 20 mm at both "
     "gauges (reference 28 and 24 mm), the first 20% of the crest reaches 2 m at ~2.1 m/s "
     "(reference 1.5 m/s); front 1.37/1.24/1.25 c at d0 = 0.0125/0.01/0.0075 (1.49/1.45/1.27/1.07 "
-    "c at d0 = 0.0125/0.01/0.0075/0.005 on the old 3 m tank); 0.1 m column 1.30 c; stabilized "
-    "1.34 c, source relaxation 0.5 1.22 c. "
+    "c at d0 = 0.0125/0.01/0.0075/0.005 on the old 3 m tank, hump cut by t_end); 0.1 m column "
+    "1.30 c; stabilized "
+    "1.34 c, source relaxation 0.5 1.22 c; not converged in dt: time.dt_max_s 5e-4 1.03 c (1.31/"
+    "1.17 c at d0 = 0.0125/0.0075), 2.5e-4 0.81 c. "
     "strict: this test fails the day the engine meets the 5% band"))
 def test_long_wave_celerity_sqrt_g_h_plus_a(long_wave):
     sim = long_wave
