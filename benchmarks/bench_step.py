@@ -3,8 +3,9 @@ plus the two-phase landslide (to show what the solid phase costs, and that a one
 pays nothing for it).
 
 Prints ms per step by stage, PPE iterations and microseconds per particle-step. Each case runs
-in its own process with NUMBA_NUM_THREADS set, warms up (compilation, first steps), then times
-``--steps`` steps. Single-thread figures come first; numba threads collapse when another
+``--repeat`` times (default 3), each in its own process with NUMBA_NUM_THREADS set; a run warms
+up (compilation, first steps), then times ``--steps`` steps; the median run is reported, with
+the spread of all. Single-thread figures come first; numba threads collapse when another
 process holds a core, so run this on an idle machine. The process CPU time per step is printed
 next to the wall time: on a shared machine it is the steadier figure of the single-thread
 cases (it leaves out time spent waiting for a core), and the load average is printed too.
@@ -50,6 +51,7 @@ def measure(scene_path: str, overrides: list[str], steps: int, warmup: int) -> d
         return its
 
     advance(warmup)
+    builds0 = getattr(stepper.solve, "builds", 0)
     stepper.stage_seconds.clear()
     t0 = time.perf_counter()
     c0 = time.process_time()
@@ -64,6 +66,7 @@ def measure(scene_path: str, overrides: list[str], steps: int, warmup: int) -> d
         "cpu_ms_per_step": 1e3 * cpu / steps,
         "us_per_particle_step": 1e6 * wall / steps / n,
         "iterations": float(np.mean(its)),
+        "amg_builds": getattr(stepper.solve, "builds", 0) - builds0,
         "stages_ms": {k: 1e3 * v / steps for k, v in stepper.stage_seconds.items()},
         "solver": prm.solver,
     }
@@ -77,6 +80,9 @@ def main() -> int:
     ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     ap.add_argument("--quick", action="store_true", help="only the 18k dam break, 1 thread, 30 steps")
     ap.add_argument("--cases", default=None, help="comma-separated case numbers (0: 18k, 1: 70k, 2: landslide)")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="fresh processes per case; the median run is printed (this VM's speed drifts "
+                         "by up to ~40%% between runs minutes apart)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="scene override added to every case (as in `python -m mps run --set`)")
     args = ap.parse_args()
@@ -94,17 +100,26 @@ def main() -> int:
         for k in cases:
             env = dict(os.environ, NUMBA_NUM_THREADS=str(nt))
             extra = [a for kv in args.set for a in ("--set", kv)]
-            out = subprocess.run([sys.executable, __file__, "--child", str(k), "x", "--steps", str(steps),
-                                  "--warmup", str(args.warmup), *extra], env=env, capture_output=True, text=True)
-            if out.returncode != 0:
-                print(out.stderr, file=sys.stderr)
-                return 1
-            r = json.loads(out.stdout.strip().splitlines()[-1])
+            runs = []
+            for _ in range(max(1, args.repeat)):
+                out = subprocess.run([sys.executable, __file__, "--child", str(k), "x", "--steps", str(steps),
+                                      "--warmup", str(args.warmup), *extra], env=env, capture_output=True,
+                                     text=True)
+                if out.returncode != 0:
+                    print(out.stderr, file=sys.stderr)
+                    return 1
+                runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
+            runs.sort(key=lambda run: run["ms_per_step"])
+            r = runs[len(runs) // 2]  # the median run, with its stages
             results[(k, nt)] = r
             label = CASES[k][0]
             print(f"\n{label}: {r['particles']} particles {r['counts']}, {nt} thread(s), solver {r['solver']}")
+            if len(runs) > 1:
+                print(f"  {len(runs)} runs: " + ", ".join(f"{run['ms_per_step']:.2f}" for run in runs)
+                      + " ms/step; the median run:")
             print(f"  {r['ms_per_step']:.2f} ms/step (process CPU {r['cpu_ms_per_step']:.2f}), "
                   f"{r['us_per_particle_step']:.3f} us/particle-step, {r['iterations']:.1f} PPE iterations, "
+                  f"AMG hierarchies built in {steps} steps: {r['amg_builds']}, "
                   f"load {os.getloadavg()[0]:.2f}")
             for stage, ms in sorted(r["stages_ms"].items(), key=lambda kv: -kv[1]):
                 print(f"    {stage:22s} {ms:8.3f} ms")

@@ -1430,33 +1430,37 @@ def _with_fine_level(Ap, Am, Ac, Av, Ad, Adinv, Pc, Pv, Rp, Rr, Rv, ptr, mid, co
     return Bp, Bm, Bc, Bv, Bd, Bdinv, Qc, Qv, Sp, Sr, Sv
 
 
-SA_REUSE = 4  # solves per AMG hierarchy in the stepper (the scene default, solver.amg_reuse_steps,
-# is the same 4); 1 = rebuild every step. Measured (18k dam break, 1 thread, beside another job):
-# PPE iterations 9.5 / 9.8 / 10.1 / 10.2 / 10.3 for reuse 1 / 2 / 3 / 4 / 6, solve 18.7 -> ~12 ms
-# per step from reuse 2 on (the ~5.6 ms setup amortised). Solutions differ from reuse 1 at
-# solver-tolerance level; the two-layer validation, sampled every 0.002 s, gives 1.039 / 1.034
-# / 1.032 (top sediment row) for reuse 1 / 2 / 3: that change is inside its own noise.
+SA_REUSE = 4  # at most this many solves per AMG hierarchy in the stepper (the scene default,
+# solver.amg_reuse_steps, is the same 4); 1 = rebuild every step
+SA_REUSE_SLACK = 1  # a kept hierarchy is dropped after a solve needing more than this many CG
+# iterations above the solve that built it (SACGSolver)
 
 
 class SACGSolver:
-    """``solve_sa_cg`` that keeps its AMG hierarchy for ``reuse`` consecutive solves.
+    """``solve_sa_cg`` that keeps its AMG hierarchy for up to ``reuse`` consecutive solves.
 
-    Built on solve 0 of a cycle (the stepper solves once per step), it preconditions solves
-    1 .. reuse - 1 with its coarse levels and prolongator rows matched to the current rows by
-    particle (``_with_fine_level``); the finest level, the smoother and the CG run on the
-    current matrix, so every solve meets rtol on its own system. A solve that does not is
-    repeated with a fresh hierarchy.
+    Built on solve 0 of a cycle (the stepper solves once per step), it preconditions the next
+    solves with its coarse levels and prolongator rows matched to the current rows by particle
+    (``_with_fine_level``); the finest level, the smoother and the CG run on the current matrix,
+    so every solve meets rtol on its own system. The cycle ends after ``reuse`` solves, or as
+    soon as a solve on the kept hierarchy needs more than ``slack`` CG iterations above the
+    solve that built it (the next solve builds afresh): how fast a hierarchy ages depends on the
+    flow (measured, 1 thread, reuse without that test: +0.9 iterations on the 18k dam break at
+    age <= 4 but +5 on the 70k one, +3-4 late in the landslide). A solve that does not
+    converge on the kept hierarchy is repeated with a fresh one.
 
-    Cross-step state: the hierarchy, its particle -> row map and the solve counter. Results
-    depend on where the cycles start, so :meth:`reset` (drop all of it; the next solve builds
-    afresh) must be called at the same steps in runs that must agree bit for bit, e.g. at
-    every checkpoint in both the uninterrupted and the resumed run. Deterministic otherwise
-    (serial kernels: no dependence on the thread count)."""
+    Cross-step state: the hierarchy, its particle -> row map, its age and the iterations of
+    its first solve. Results depend on where the cycles start, so :meth:`reset` (drop all of
+    it; the next solve builds afresh) must be called at the same steps in runs that must agree
+    bit for bit, e.g. at every checkpoint in both the uninterrupted and the resumed run.
+    Deterministic otherwise (serial kernels, and the cycle ends on iteration counts, not on
+    timings: no dependence on the thread count or the machine)."""
 
     def __init__(self, n_particles: int, reuse: int = SA_REUSE, theta: float = SA_THETA, omega: float = SA_OMEGA,
-                 max_coarse: int = SA_MAX_COARSE):
+                 max_coarse: int = SA_MAX_COARSE, slack: int = SA_REUSE_SLACK):
         self.n_particles = n_particles
         self.reuse = max(1, int(reuse))
+        self.slack = int(slack)
         self.theta, self.omega, self.max_coarse = theta, omega, max_coarse
         self.builds = 0  # hierarchies built (diagnostics)
         self.reset()
@@ -1467,6 +1471,7 @@ class SACGSolver:
         self._row0 = None
         self._P0 = None
         self._age = 0
+        self._fresh_iterations = 0
 
     def _build(self, system, ptr, mid, col, val, diag):
         h = _amg_setup(ptr, mid, col, val, diag, self.theta, self.omega, self.max_coarse, 12)
@@ -1493,10 +1498,13 @@ class SACGSolver:
             self._age += 1
             it, res = _amg_pcg(*hier, system.b, x, rtol, max_iterations)
             if res <= rtol * (1.0 + 1e-9):
+                if it > self._fresh_iterations + self.slack:  # aged: the next solve builds afresh
+                    self._row0 = None
                 return x, int(it), float(res)
             x[:] = x0  # did not converge with the old hierarchy: start over with a new one
         h = self._build(system, ptr, mid, col, val, diag)
         it, res = _amg_pcg(*h, system.b, x, rtol, max_iterations)
+        self._fresh_iterations = int(it)
         return x, int(it), float(res)
 
 

@@ -171,7 +171,7 @@ def test_resumed_run_with_hierarchy_reuse_matches_uninterrupted_run(tmp_path, mo
     from mps.run import run_to_store
 
     scene = load_scene(scene_path("dam_break"), ["d0=0.01", "t_end=0.2", "solver.amg_reuse_steps=3",
-                                                 "output.checkpoint_interval_s=0.05",
+                                                 "output.checkpoint_interval_s=0.02",
                                                  "output.snapshot_times_s=[0.1,0.2]"])
     ref = run_to_store(scene, tmp_path / "ref.zarr", log=None)
     assert ref.stepper.solve.reuse == 3 and ref.stepper.solve.builds < ref.state.step
@@ -189,7 +189,7 @@ def test_resumed_run_with_hierarchy_reuse_matches_uninterrupted_run(tmp_path, mo
         run_to_store(scene, tmp_path / "b.zarr", log=None)
     monkeypatch.setattr(Checkpoints, "save", real_save)
     resumed = run_to_store(scene, tmp_path / "b.zarr", log=None)
-    assert resumed.resumed_from["time"] == pytest.approx(0.1)
+    assert resumed.resumed_from["time"] == pytest.approx(0.04)
 
     monkeypatch.setattr(Stepper, "reset_caches", lambda self: None)
     no_reset = run_to_store(scene, tmp_path / "c.zarr", log=None)
