@@ -55,8 +55,8 @@ def _pair_inverse_density(rho, kind, i, j):
 def number_rows(kind, is_surface, order, row_of):
     """row_of[i] = PPE row of particle i, -1 if it has none; returns the row count. Rows are
     numbered in ``order``, a permutation of the particles. The stepper passes the neighbour
-    list's cell order (:class:`mps.neighbors.NeighborList`, cells narrower than d0, column by
-    column), i.e. lattice order: a row's ~12 neighbours then split ~6 below and ~6 above the
+    list's cell order (:class:`mps.neighbors.NeighborList`: cells one d0 wide centred on the
+    lattice sites, column by column), i.e. lattice order: a row's ~12 neighbours then split ~6 below and ~6 above the
     diagonal, which the fixed-width halves of the solvers' finest level (``_ell_halves``) are
     made for. Measured on a landslide PPE at t = 1 s numbered by particle index (rows of 0-15
     lower entries, 9,084 of 11,285 rows longer than the halves): the fine-level spmv took
