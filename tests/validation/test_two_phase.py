@@ -35,7 +35,10 @@ def test_two_layer_hydrostatic_layered_rho_g_dz(tmp_path):
     pressure noise (std/mean 0.15-0.18 for the top row) decorrelates within a few steps, so
     dense sampling is what makes the mean a stable number. Sampled every 0.02 s the top-row
     mean scattered over 1.033-1.063 across runs differing only at solver-tolerance level
-    (rtol 0.7e-8 / 1.4e-8, AMG reuse 1-3); sampled every 0.002 s, over 1.027-1.040.
+    (rtol 0.7e-8 / 1.4e-8, AMG reuse 1-3); sampled every 0.002 s, over 1.027-1.040 (steps
+    land on snapshot times, so the step there is at most 0.002 s). Measured at commit 9545c8a:
+    top 1.047, bottom 1.029 - standard MPS over-predicts the top row by ~4%, so its margin to
+    the band is thin.
     """
     times = [0.0] + [round(1.0 + 0.002 * i, 3) for i in range(501)]
     store = _run(tmp_path, "config/scenes/two_layer.yaml", "two_layer",
