@@ -116,51 +116,6 @@ def _fill_rows(x, z, kind, rho, source, row_of, nbr, count, re, lap_coef, compre
 
 
 @njit(cache=True, parallel=True)
-def _row_sizes_pairs(kind, row_of, pair_j, pair_w, pair_count, row_size):
-    """``_row_sizes`` over the PND pair list (:func:`mps.terms.density.pnd_and_pairs`): the
-    diagonal plus every neighbour with a row and w_ij > 0 (exactly the entries ``_fill_rows_pairs``
-    writes)."""
-    for i in prange(kind.shape[0]):
-        r = row_of[i]
-        if r < 0:
-            continue
-        m = 1
-        for k in range(pair_count[i]):
-            if row_of[pair_j[i, k]] >= 0 and pair_w[i, k] > 0.0:
-                m += 1
-        row_size[r] = m
-
-
-@njit(cache=True, parallel=True)
-def _fill_rows_pairs(kind, rho, source, row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
-                     indptr, indices, data, b, particle_of_row):
-    """``_fill_rows`` with the weights w_ij of the PND pair list (same pairs, same order, same
-    values: the same matrix, entry for entry)."""
-    for i in prange(kind.shape[0]):
-        r = row_of[i]
-        if r < 0:
-            continue
-        particle_of_row[r] = i
-        s = indptr[r]
-        indices[s] = r
-        diag = 0.0
-        e = s + 1
-        for k in range(pair_count[i]):
-            j = pair_j[i, k]
-            wij = pair_w[i, k]
-            if kind[j] == KIND_DUMMY or not wij > 0.0:
-                continue
-            a = lap_coef * _pair_inverse_density(rho, kind, i, j) * wij  # c f_ij w_ij
-            diag += a
-            if row_of[j] >= 0:
-                indices[e] = row_of[j]
-                data[e] = -a
-                e += 1
-        data[s] = diag + compressibility
-        b[r] = source[i]
-
-
-@njit(cache=True, parallel=True)
 def _split_sizes_pairs(kind, row_of, pair_j, pair_w, pair_count, lower, upper):
     """Per row: how many off-diagonal entries of ``_fill_split_pairs`` fall below (column <
     row) and above the diagonal."""
@@ -194,10 +149,11 @@ def _split_prefix(lower, upper, m, ptr, mid):
 @njit(cache=True, parallel=True)
 def _fill_split_pairs(kind, rho, source, row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
                       ptr, mid, col, val, diag, b, particle_of_row):
-    """``_fill_rows_pairs`` straight into split CSR: the entries A_ij = -c f_ij w_ij of row i
-    with column < row go to [ptr, mid), the others to [mid, ptr + 1), each part in pair order,
-    A_ii = c sum_j f_ij w_ij (+ kappa) to diag: exactly what ``_split_csr`` makes of the CSR
-    of ``_fill_rows_pairs``."""
+    """``_fill_rows`` with the weights w_ij of the PND pair list (same pairs, same order, same
+    values), straight into split CSR: the entries A_ij = -c f_ij w_ij of row i with column <
+    row go to [ptr, mid), the others to [mid, ptr + 1), each part in pair order, A_ii =
+    c sum_j f_ij w_ij (+ kappa) to diag: exactly what ``_split_csr`` makes of the CSR of
+    ``_fill_rows``."""
     for i in prange(kind.shape[0]):
         r = row_of[i]
         if r < 0:
@@ -240,9 +196,9 @@ class PPESystem:
 
     The matrix is held as CSR (``indptr``, ``indices``, ``data``), or as the split CSR the numba
     solvers use (``split = (ptr, mid, col, val, diag)``, see "Solvers" below) when it was
-    assembled straight into that form (:meth:`PPEAssembler.assemble_pairs` with
-    ``split=True``); the CSR of such a system is then built on first access (rows: diagonal,
-    then the split row), so every consumer of ``indptr``/``indices``/``data`` still works."""
+    assembled straight into that form (:meth:`PPEAssembler.assemble_pairs`); the CSR of such a
+    system is then built on first access (rows: diagonal, then the split row), so every
+    consumer of ``indptr``/``indices``/``data`` still works."""
 
     def __init__(self, indptr, indices, data, b, particle_of_row, split=None):
         self._csr = None if indptr is None else (indptr, indices, data)
@@ -323,29 +279,14 @@ class PPEAssembler:
                          self.particle_of_row[:m])
 
     def assemble_pairs(self, kind, rho, source, is_surface, pair_j, pair_w, pair_count, lap_coef,
-                       compressibility=0.0, split=False, order=None) -> PPESystem:
+                       compressibility=0.0, order=None) -> PPESystem:
         """:meth:`assemble` from the PND pair list of :func:`mps.terms.density.pnd_and_pairs`
-        (weights for re = re_pnd, so only when the PPE radius is re_pnd): the same system.
-        ``split=True`` assembles straight into the split CSR of the numba solvers (no CSR pass,
-        no conversion; the CSR is built only if asked for, :class:`PPESystem`)."""
+        (weights for re = re_pnd, so only when the PPE radius is re_pnd): the same system,
+        assembled straight into the split CSR of the numba solvers (no CSR pass, no
+        conversion; a solver that wants the CSR gets it built on first access,
+        :class:`PPESystem`)."""
         order = self.index_order if order is None else order
-        if split:
-            return self._assemble_split(kind, rho, source, is_surface, pair_j, pair_w, pair_count, lap_coef,
-                                        compressibility, order)
-        m = number_rows(kind, is_surface, order, self.row_of)
-        _row_sizes_pairs(kind, self.row_of, pair_j, pair_w, pair_count, self.row_size)
-        nnz = _prefix(self.row_size, m, self.indptr)
-        if nnz > len(self.data):
-            self.indices = np.empty(int(nnz * 1.3), dtype=np.int64)
-            self.data = np.empty(int(nnz * 1.3))
-        _fill_rows_pairs(kind, rho, source, self.row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
-                         self.indptr, self.indices, self.data, self.b, self.particle_of_row)
-        return PPESystem(self.indptr[: m + 1], self.indices[:nnz], self.data[:nnz], self.b[:m],
-                         self.particle_of_row[:m])
-
-    def _assemble_split(self, kind, rho, source, is_surface, pair_j, pair_w, pair_count, lap_coef,
-                        compressibility, order) -> PPESystem:
-        if not hasattr(self, "s_ptr"):
+        if not hasattr(self, "s_ptr"):  # split-CSR buffers, on the first pair assembly
             n = len(self.row_of)
             self.s_ptr = np.empty(n + 1, dtype=np.int32)
             self.s_mid = np.empty(n, dtype=np.int32)
@@ -383,14 +324,14 @@ def scatter_pressure(sol, particle_of_row, p):
 # benchmarks/bench_solvers.py.
 #
 # Storage used by the numba solvers ("split CSR": assembled directly by the stepper,
-# ``PPEAssembler.assemble_pairs(split=True)``, else built once per solve from the CSR): the
+# ``PPEAssembler.assemble_pairs``, else built once per solve from the CSR): the
 # diagonal in its own array, the off-diagonals with int32 columns and each row ordered
 # strictly-lower first, ``[ptr[i], mid[i])``, then strictly-upper, ``[mid[i], ptr[i + 1])``,
 # so triangular sweeps run over a contiguous range with no branch per entry.
 #
-# State: ``solve_sa_cg`` and the stepper's ``SACGSolver`` (default ``reuse = 1``) rebuild the
-# AMG hierarchy every solve and carry nothing from one solve to the next except reusable
-# memory (``keep_freed_heap``). ``SACGSolver(reuse > 1)`` caches the hierarchy across steps;
+# State: ``solve_sa_cg`` rebuilds the AMG hierarchy every solve and carries nothing from one
+# solve to the next except reusable memory (``keep_freed_heap``). The stepper's ``SACGSolver``
+# (default ``reuse = SA_REUSE = 4``) caches the hierarchy across steps while it stays cheap;
 # its ``reset()`` drops it (call it at restart points).
 # ---------------------------------------------------------------------------------------------
 
@@ -1551,7 +1492,6 @@ def solve_amg_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations:
     return x, max(len(residuals) - 1, 0), _true_residual(system, x)
 
 
-SPLIT_CSR_SOLVERS = frozenset({"cg", "dic_cg", "mic_cg", "sa_cg"})  # take the split CSR as assembled
 
 SOLVERS = {
     "cg": solve_cg,

@@ -19,7 +19,7 @@ import numpy as np
 
 from mps.model import Params, State
 from mps.neighbors import NeighborList
-from mps.pressure import SPLIT_CSR_SOLVERS, PPEAssembler, make_solver, scatter_pressure
+from mps.pressure import PPEAssembler, make_solver, scatter_pressure
 from mps.schemes import SURFACE_COUNT_RATIO
 from mps.terms.collision import COLLISION_DISTANCE_D0, RESTITUTION, apply_collision, collision_impulse
 from mps.terms.density import PairList, particle_number_density
@@ -59,7 +59,6 @@ class Stepper:
         self.re_ppe = params.re_lap if lap else params.re_pnd
         self.lap_coef_ppe = params.lap_coef_visc if lap else params.lap_coef_pnd
         self.ppe_on_pairs = not lap  # the PPE then uses the PND pairs and weights
-        self.ppe_split = params.solver in SPLIT_CSR_SOLVERS  # assembled in the solver's own layout
         self.mixed_source = params.scheme.source_term == "mixed"
         self.two_criteria_surface = params.scheme.surface == "pnd_and_count"
         self.collide = params.scheme.collision == "koshizuka"
@@ -132,7 +131,7 @@ class Stepper:
             pnd_source(s.n_star, prm.n0, dt, prm.scheme.source_relaxation, s.source)
         if self.ppe_on_pairs:
             system = self.ppe.assemble_pairs(s.kind, s.rho, s.source, s.is_surface, pl.j, pl.w, pl.count,
-                                             self.lap_coef_ppe, split=self.ppe_split, order=nl.order)
+                                             self.lap_coef_ppe, order=nl.order)
         else:
             system = self.ppe.assemble(s.x, s.z, s.kind, s.rho, s.source, s.is_surface, nl.nbr, nl.count,
                                        self.re_ppe, self.lap_coef_ppe, order=nl.order)

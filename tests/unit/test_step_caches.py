@@ -55,12 +55,8 @@ def test_pair_list_gives_the_reference_pnd_ppe_and_gradient_bit_for_bit(moving):
     pnd_source(n_ref, prm.n0, 1.0e-4, 0.2, b)
     ref = PPEAssembler(s.n).assemble(s.x, s.z, s.kind, s.rho, b, surf, nl.nbr, nl.count, prm.re_pnd,
                                      prm.lap_coef_pnd)
-    new = PPEAssembler(s.n).assemble_pairs(s.kind, s.rho, b, surf, pl.j, pl.w, pl.count, prm.lap_coef_pnd)
-    for name in ("indptr", "indices", "data", "b", "particle_of_row"):
-        assert np.array_equal(getattr(ref, name), getattr(new, name)), name
     ref_split = [a.copy() for a in _split(ref)]
-    direct = PPEAssembler(s.n).assemble_pairs(s.kind, s.rho, b, surf, pl.j, pl.w, pl.count, prm.lap_coef_pnd,
-                                              split=True)
+    direct = PPEAssembler(s.n).assemble_pairs(s.kind, s.rho, b, surf, pl.j, pl.w, pl.count, prm.lap_coef_pnd)
     for a_ref, a_new in zip(ref_split, _split(direct), strict=True):  # assembled straight into split CSR: the same
         assert np.array_equal(a_ref, a_new)
     assert np.array_equal(direct.b, ref.b) and np.array_equal(direct.particle_of_row, ref.particle_of_row)
@@ -85,7 +81,7 @@ def _pnd_ppe(s, prm, nl, order):
     b = np.empty(s.n)
     pnd_source(n_star, prm.n0, 1.0e-4, 0.2, b)
     return PPEAssembler(s.n).assemble_pairs(s.kind, s.rho, b, surf, pl.j, pl.w, pl.count, prm.lap_coef_pnd,
-                                            split=True, order=order)
+                                            order=order)
 
 
 def _fraction_in_ell_halves(system):
