@@ -173,4 +173,22 @@ def build_particles(scene: dict, re_max: float) -> tuple[Particles, WallGrid, La
     particles, grid = lattice_fill(layout, scene["fluid"], scene["d0"], wall_layers(re_max))
     if not np.any(particles.kind <= KIND_SOLID):
         raise ValueError("scene key fluid: the regions hold no lattice site inside the tank (no fluid particles)")
+    start = scene["start"]
+    if start["jitter_d0"] > 0:
+        jitter_fluid(particles, start["jitter_d0"] * scene["d0"], start["seed"])
     return particles, grid, layout
+
+
+def jitter_fluid(particles: Particles, amplitude: float, seed: int) -> None:
+    """Move every fluid particle once by a uniform offset in [-amplitude, amplitude] on each axis.
+
+    A lattice start lets a pressure pulse run through still water as a lattice mode (rows
+    sliding on rows) that carries real water ahead of the wave (docs/long_wave_celerity_diagnosis.md);
+    a start without that order has none. Seeded (numpy ``default_rng(seed)``, x offsets drawn
+    first, then z), so a scene gives the same particles on every machine. An amplitude of at most
+    0.2 d0 (the schema's bound) keeps every fluid centre at least 0.8 d0 from a wall centre.
+    """
+    fluid = np.nonzero(particles.kind <= KIND_SOLID)[0]
+    rng = np.random.default_rng(seed)
+    particles.x[fluid] += rng.uniform(-amplitude, amplitude, len(fluid))
+    particles.z[fluid] += rng.uniform(-amplitude, amplitude, len(fluid))

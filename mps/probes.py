@@ -13,6 +13,15 @@ Water-level rule (SPEC section 2; documented in the README):
 A droplet or a jet above the surface is separated from the column by a gap and is not the
 surface. At rest with the still water level at z = 0 the rule gives eta = 0 exactly.
 
+Volume rule (``gauges.rule: volume``, for a flat wall bed under the gauge): the same walk over
+the particles within ``b = volume_halfwidth_d0 * d0`` of the gauge x; if the column ends in
+fluid, eta = bed + d0^2 * sum_i W(x_i - x_gauge) over its fluid particles, with the hat weight
+W(s) = (1 - |s| / b) / b (|s| < b) and bed the upper edge of the wall under the gauge. Because b
+is a whole number of spacings, sum_i W = 1 / d0 over one lattice row whatever the gauge's offset,
+so a lattice column of n rows reads bed + n d0 exactly; off the lattice it is the level the
+particles' volume (d0^2 each) gives, which a dilated surface layer does not lift (the top-edge
+rule reads it high; docs/long_wave_celerity_diagnosis.md).
+
 Interface rule (two-phase runs): the same walk over wall and solid particles only (liquid
 ignored); the interface is the upper edge of the top solid particle of the connected
 wall + solid column, NaN if no solid particle stands on the bed there.
@@ -36,16 +45,49 @@ def _column_top(zs: np.ndarray, gap: float) -> int:
     return int(breaks[0]) if len(breaks) else len(zs) - 1
 
 
-def water_level(x, z, kind, x_gauge: float, half_band: float, gap: float, d0: float) -> float:
-    sel = np.abs(x - x_gauge) <= half_band
+def _fluid_column(sel, x, z, kind, gap: float):
+    """(x, z, is-fluid) of the connected column over the particles ``sel``, sorted by z from the
+    bottom; None if it is empty or ends in wall (a dry gauge)."""
     zs = z[sel]
     order = np.argsort(zs, kind="stable")
     zs = zs[order]
     fluid = kind[sel][order] <= KIND_SOLID
     top = _column_top(zs, gap)
     if top < 0 or not fluid[top]:
+        return None
+    return x[sel][order][: top + 1], zs[: top + 1], fluid[: top + 1]
+
+
+def water_level(x, z, kind, x_gauge: float, half_band: float, gap: float, d0: float) -> float:
+    column = _fluid_column(np.abs(x - x_gauge) <= half_band, x, z, kind, gap)
+    if column is None:
         return np.nan
-    return float(zs[top] + 0.5 * d0)
+    return float(column[1][-1] + 0.5 * d0)
+
+
+def flat_bed(x, z, kind, x_gauge: float, half_width: float, d0: float) -> float:
+    """Upper edge of the wall (wall and dummy particles) within ``half_width`` of ``x_gauge``;
+    ValueError unless every lattice column there has its top wall particle at one height."""
+    sel = (np.abs(x - x_gauge) < half_width) & (kind > KIND_SOLID)
+    if not np.any(sel):
+        raise ValueError(f"no wall particle within {half_width:g} m of x = {x_gauge:g} m")
+    columns = np.round(x[sel] / d0).astype(np.int64)
+    tops = np.array([z[sel][columns == c].max() for c in np.unique(columns)])
+    if tops.max() - tops.min() > 1e-6 * d0:
+        raise ValueError(f"the wall within {half_width:g} m of x = {x_gauge:g} m is not flat (its top "
+                         f"particles lie between z = {tops.min():.4g} and {tops.max():.4g} m)")
+    return float(tops.max() + 0.5 * d0)
+
+
+def water_level_volume(x, z, kind, x_gauge: float, half_width: float, gap: float, d0: float,
+                       bed: float) -> float:
+    """The volume rule of the module docstring (``bed`` from :func:`flat_bed`)."""
+    column = _fluid_column(np.abs(x - x_gauge) < half_width, x, z, kind, gap)
+    if column is None:
+        return np.nan
+    xs, _, fluid = column
+    dx = xs[fluid] - x_gauge
+    return float(bed + d0 * d0 * np.sum(1.0 - np.abs(dx) / half_width) / half_width)
 
 
 def interface_level(x, z, kind, x_gauge: float, half_band: float, gap: float, d0: float) -> float:
@@ -75,6 +117,9 @@ class GaugeRecorder:
         self.x_abs = self.x_rel + origin_x
         self.half_band = gauges["band_halfwidth_d0"] * d0
         self.gap = gauges["gap_d0"] * d0
+        self.volume_rule = gauges["rule"] == "volume"
+        self.half_width = gauges["volume_halfwidth_d0"] * d0
+        self.beds: list[float] | None = None  # volume rule: the wall is static, found at the first sample
         self.d0 = d0
         self.front_below = gauges.get("front_below_z_m")
         self.has_solid = has_solid
@@ -85,8 +130,14 @@ class GaugeRecorder:
 
     def sample(self, t: float, x, z, kind) -> None:
         self.times.append(t)
-        self.eta.append(np.array([water_level(x, z, kind, xg, self.half_band, self.gap, self.d0)
-                                  for xg in self.x_abs]))
+        if self.volume_rule:
+            if self.beds is None:
+                self.beds = [flat_bed(x, z, kind, xg, self.half_width, self.d0) for xg in self.x_abs]
+            self.eta.append(np.array([water_level_volume(x, z, kind, xg, self.half_width, self.gap, self.d0, bed)
+                                      for xg, bed in zip(self.x_abs, self.beds, strict=True)]))
+        else:
+            self.eta.append(np.array([water_level(x, z, kind, xg, self.half_band, self.gap, self.d0)
+                                      for xg in self.x_abs]))
         if self.has_solid:
             self.interface.append(np.array([interface_level(x, z, kind, xg, self.half_band, self.gap, self.d0)
                                             for xg in self.x_abs]))

@@ -22,7 +22,7 @@ from mps.checks import BlowUp, Bounds, default_max_speed, fluid_watch
 from mps.geometry import Particles, WallGrid, build_particles
 from mps.layouts import Layout
 from mps.model import Params, State, courant_dt, make_state, params_from_scene, re_max_of_scene
-from mps.probes import GaugeRecorder
+from mps.probes import GaugeRecorder, flat_bed
 from mps.scene import SceneError, scene_json
 from mps.step import Stepper
 from mps.store import KIND_ATTRS, write_store
@@ -105,6 +105,15 @@ def setup(scene: dict, initial: Particles | None = None) -> Simulation:
         origin = next(iter(refs))
     if origin not in refs:
         raise SceneError(f"scene key gauges.origin = {origin!r}: must be one of {sorted(refs)} for this layout")
+    if gauges["rule"] == "volume":  # its flat-bed condition, before any compute
+        half_width = gauges["volume_halfwidth_d0"] * params.d0
+        for k, x_rel in enumerate(gauges["x_m"]):
+            try:
+                flat_bed(particles.x, particles.z, particles.kind, x_rel + refs[origin], half_width, params.d0)
+            except ValueError as err:
+                raise SceneError(f"scene key gauges.x_m.{k} = {x_rel} with gauges.rule = volume: {err}; the "
+                                 f"volume rule needs a flat wall bed within volume_halfwidth_d0 * d0 of the gauge "
+                                 f"(use rule top_edge there)") from None
     counts = {name: int(np.sum(particles.kind == k)) for k, name in enumerate(KIND_NAMES)}
     return Simulation(scene=scene, params=params, state=state, layout=layout, grid=grid, bounds=bounds,
                       origin_x=refs[origin], counts=counts)

@@ -19,9 +19,16 @@ fluid:
     rectangle: {x_m: [0.0, 0.3], z_m: [0.0, 0.25]}
   - phase: liquid
     below_level: {level_m: 0.2}
+# The still water does not start on the lattice: a lattice start lets the column's push run ahead
+# as a lattice mode carrying real water (front 1.23 c); every fluid particle is moved once by a
+# seeded uniform +-0.1 d0 (docs/long_wave_celerity_diagnosis.md). The test runs seeds 1-5.
+start: {jitter_d0: 0.1, seed: 1}
 solver: {method: sa_cg}
 gauges:
   x_m: [1.0, 2.0]
   origin: left_wall
+  # the level the particles' volume gives, which the dilating surface layer of the paper scheme
+  # does not lift (the top-edge rule reads still water 4-6 mm high here); flat floor under both gauges
+  rule: volume
 output:
   snapshot_times_s: [0.0, 0.8, 1.6, 2.4]

@@ -82,6 +82,18 @@ properties:
         - required: [rectangle]
         - required: [below_level]
         - required: [above_bed]
+  start:
+    description: >
+      the initial particle set. jitter_d0 > 0 moves every fluid (liquid and solid) particle once,
+      before the first step, by a uniform offset in [-jitter_d0, jitter_d0] d0 on each axis drawn
+      from numpy's default_rng(seed): a start without lattice order, through which a pressure wave
+      cannot run ahead as a lattice mode (docs/long_wave_celerity_diagnosis.md). 0 = the lattice.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      jitter_d0: {type: number, minimum: 0, maximum: 0.2, default: 0.0}
+      seed: {type: integer, minimum: 0, default: 0}
   physics:
     type: object
     additionalProperties: false
@@ -140,6 +152,15 @@ properties:
       origin: {description: "reference point of the layout that x_m is measured from", type: string}
       band_halfwidth_d0: {description: particles with |x - x_gauge| <= this * d0 are sampled, type: number, exclusiveMinimum: 0, maximum: 5, default: 1.0}
       gap_d0: {description: a vertical gap wider than this * d0 ends the connected column, type: number, minimum: 1.0, maximum: 10, default: 2.0}
+      rule:
+        description: >
+          top_edge = upper edge of the top particle of the connected column (SPEC section 2);
+          volume = flat bed + d0^2 * sum of a hat weight of half-width volume_halfwidth_d0 * d0 over
+          the fluid particles of the connected column (the level their volume gives; needs a flat
+          wall bed under each gauge)
+        enum: [top_edge, volume]
+        default: top_edge
+      volume_halfwidth_d0: {description: half-width of the volume rule's hat weight, in d0, type: integer, minimum: 1, maximum: 10, default: 4}
       interval_s: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.01}
       front_below_z_m:
         description: if set, also record the surge front x_front(time) = max x of fluid particles with z below this
