@@ -49,7 +49,7 @@ class Stepper:
         # skin: a step moves a particle ~alpha_dt d0; rebuild when any has moved skin/2
         self.neighbors = NeighborList(state.n, params.re_max, skin=0.5 * params.d0, box=box, lattice=params.d0)
         self.ppe = PPEAssembler(state.n)
-        self.pairs = PairList(state.n, self.neighbors.nbr.shape[1])  # pairs within re_pnd, per step
+        self.pairs = PairList(state.n)  # pairs within re_pnd, per step
         # sa_cg: an SACGSolver; with solver.amg_reuse_steps > 1 it carries its AMG hierarchy
         # across steps (cross-step state dropped by reset_caches())
         self.solve = make_solver(params.solver, state.n, params.amg_reuse_steps)

@@ -7,6 +7,11 @@ d0: 0.004
 t_end: 0.6
 scheme: paper
 layout: {type: box, width_m: 0.584, height_m: 0.35}
+# After the surge hits the far wall (t ~ 0.2 s) its run-up leaves the 0.35 m wall top as a thin
+# jet (v_max 5.8 m/s at t = 0.27 s) that flies up to 1.41 m above the floor by t = 0.6 s
+# (measured at d0 = 0.004): ballistic water, not a blow-up, so the tank counts 2 m above its
+# walls as inside (checks.headroom_m; with the default 1 m the run stopped at t = 0.577 s).
+checks: {headroom_m: 2.0}
 fluid:
   - phase: liquid
     rectangle: {x_m: [0.0, 0.146], z_m: [0.0, 0.292]}

@@ -36,10 +36,12 @@ def pnd_and_pairs(x, z, kind, nbr, count, re, n_out, pair_j, pair_w, pair_count)
     """eq. (10) n_i = sum_j w(|r_ij|) as ``particle_number_density``, plus the pair list of
     particle i: ``pair_j[i, :pair_count[i]]`` the neighbours with w_ij > 0 or |r_ij|^2 < re^2
     (neighbour-list order), ``pair_w`` their weights w_ij (eq. 9). Dummies get n = 0 and no
-    pairs. ``pair_j``/``pair_w`` need at least ``nbr.shape[1]`` columns (a subset never
-    overflows)."""
+    pairs. ``pair_count[i]`` counts every pair even past the columns of ``pair_j``/``pair_w``
+    (those are not stored): a count above the width means the list overflowed and must be
+    refilled wider (:class:`PairList` does). n is complete either way."""
     re2 = re * re
     r2_cut = re2 * (1.0 + R2_MARGIN)
+    width = pair_j.shape[1]
     for i in prange(x.shape[0]):
         if kind[i] == KIND_DUMMY:
             n_out[i] = 0.0
@@ -56,25 +58,38 @@ def pnd_and_pairs(x, z, kind, nbr, count, re, n_out, pair_j, pair_w, pair_count)
                 wij = weight(np.sqrt(r2), re)
                 s += wij
                 if wij > 0.0 or r2 < re2:
-                    pair_j[i, m] = j
-                    pair_w[i, m] = wij
+                    if m < width:
+                        pair_j[i, m] = j
+                        pair_w[i, m] = wij
                     m += 1
         n_out[i] = s
         pair_count[i] = m
 
 
+PAIR_WIDTH = 24  # columns of a pair list at first: 12 pairs within 2.1 d0 on the lattice, 14-15
+# at most in the dam break. The PPE assembly streams these rows; with the neighbour list's 48
+# columns the arrays (576 bytes per particle) leave the cache at 70k particles: measured there,
+# 1 thread, width 48 -> 24: split sizes 3.38 -> 0.87 ms, fill 7.09 -> 2.69 ms (at 18k: no change)
+
+
 class PairList:
     """Buffers of :func:`pnd_and_pairs`. Refilled from scratch every step, after the
-    explicit stage: nothing in them is carried from one step to the next."""
+    explicit stage: nothing in them is carried from one step to the next. ``width`` columns
+    at first; a fill that overflows them is repeated once with the neighbour list's width
+    (pairs are a subset of the neighbours, so that one cannot overflow): the same values in
+    the same order, so the results do not depend on the width."""
 
-    def __init__(self, n: int, capacity: int):
-        self.j = np.empty((n, capacity), dtype=np.int32)
-        self.w = np.empty((n, capacity))
+    def __init__(self, n: int, width: int = PAIR_WIDTH):
+        self.j = np.empty((n, width), dtype=np.int32)
+        self.w = np.empty((n, width))
         self.count = np.zeros(n, dtype=np.int32)
+        self.widenings = 0  # fills that overflowed (diagnostics)
 
     def fill(self, x, z, kind, nbr, count, re, n_out) -> None:
         """n_out = PND (eq. 10) and the pairs within re, from the neighbour list (nbr, count)."""
-        if self.j.shape[1] < nbr.shape[1]:  # the neighbour list grew its capacity
+        pnd_and_pairs(x, z, kind, nbr, count, re, n_out, self.j, self.w, self.count)
+        if self.count.max(initial=0) > self.j.shape[1]:
+            self.widenings += 1
             self.j = np.empty(nbr.shape, dtype=np.int32)
             self.w = np.empty(nbr.shape)
-        pnd_and_pairs(x, z, kind, nbr, count, re, n_out, self.j, self.w, self.count)
+            pnd_and_pairs(x, z, kind, nbr, count, re, n_out, self.j, self.w, self.count)

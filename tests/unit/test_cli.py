@@ -21,6 +21,20 @@ def test_run_exits_zero_and_writes_complete_store(short_store):
     assert "done" in proc.stderr
 
 
+@pytest.mark.slow
+def test_default_dam_break_scene_runs_to_completion(session_tmp):
+    """The scene as shipped (d0 = 0.004, t_end = 0.6 s, the README's first command) completes:
+    its run-up jet leaves the walls and must not trip the outside-tank watch."""
+    out = session_tmp / "dam_break_default.zarr"
+    proc = run_cli("run", str(scene_path("dam_break")), "--out", str(out), "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    assert is_complete(out)
+    snaps = open_group(out, "snapshots")
+    fluid = snaps["kind"].values <= 1
+    assert float(snaps["time"][-1]) == pytest.approx(0.6)
+    assert float(snaps["z"].values[-1][fluid].max()) > 0.35  # the jet is above the walls, inside the tank
+
+
 def test_forced_blow_up_exits_3_with_reason(session_tmp):
     out = session_tmp / "blowup.zarr"
     proc = run_cli("run", str(scene_path("dam_break")), "--out", str(out), "--quiet",

@@ -72,6 +72,26 @@ def test_pair_list_gives_the_reference_pnd_ppe_and_gradient_bit_for_bit(moving):
             assert np.array_equal(a_ref, a_new)
 
 
+def test_pair_list_too_narrow_widens_and_gives_the_same_pairs(moving):
+    """A fill that overflows the list's width is redone at the neighbour list's width: PND,
+    counts and every stored pair bit for bit those of a list that was wide from the start."""
+    s, prm, st = moving
+    nl = st.neighbors
+    wide, narrow = PairList(s.n, nl.nbr.shape[1]), PairList(s.n, 4)
+    n_wide, n_narrow = np.empty(s.n), np.empty(s.n)
+    wide.fill(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_wide)
+    narrow.fill(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_narrow)
+    assert wide.count.max() > 4 and narrow.widenings == 1 and wide.widenings == 0
+    assert narrow.j.shape == nl.nbr.shape
+    assert np.array_equal(n_wide, n_narrow) and np.array_equal(wide.count, narrow.count)
+    for i in range(s.n):
+        c = wide.count[i]
+        assert np.array_equal(wide.j[i, :c], narrow.j[i, :c]) and np.array_equal(wide.w[i, :c], narrow.w[i, :c])
+    default = PairList(s.n)  # the stepper's width holds these pairs without widening
+    default.fill(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_narrow)
+    assert default.widenings == 0 and np.array_equal(default.count, wide.count)
+
+
 def _pnd_ppe(s, prm, nl, order):
     pl = PairList(s.n, nl.nbr.shape[1])
     n_star = np.empty(s.n)
