@@ -94,27 +94,39 @@ def test_reference_obeys_the_front_rule_and_not_the_crest_rule():
 SEEDS = (1, 2, 3, 4, 5)
 
 
+def _run_seed(seed: int) -> dict:
+    """One run of the ensemble, reduced to what the tests read (picklable: runs in a worker)."""
+    sim = simulate("long_wave", [f"start.seed={seed}"])
+    rec = sim.recorder
+    return {"times": np.asarray(rec.times), "eta": np.asarray(rec.eta), "x_abs": tuple(rec.x_abs),
+            "diagnostics": {k: np.asarray(v) for k, v in sim.diagnostics.items()}, "counts": sim.counts}
+
+
 @pytest.fixture(scope="module")
 def long_waves():
-    return [simulate("long_wave", [f"start.seed={seed}"]) for seed in SEEDS]
+    """The runs of SEEDS, two at a time in spawned single-thread workers (each run is serial and
+    deterministic, so where it runs does not change it; the machine has two cores)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        return list(pool.map(_run_seed, SEEDS))
 
 
 @pytest.mark.slow
 def test_long_wave_runs_conserve_particles(long_waves):
     """Every run of the ensemble keeps every particle in the tank."""
-    for sim in long_waves:
-        assert_conserved(sim.diagnostics, sim.counts)
+    for run in long_waves:
+        assert_conserved(run["diagnostics"], run["counts"])
 
 
 @pytest.mark.slow
 def test_long_wave_celerity_sqrt_g_h_plus_a(long_waves):
     """Median over the ensemble of the front speed / sqrt(g (h + a)) within 5% of 1."""
     fronts, amplitudes = [], []
-    for seed, sim in zip(SEEDS, long_waves, strict=True):
-        rec = sim.recorder
-        t = np.asarray(rec.times)
-        eta = np.asarray(rec.eta) - H  # recorded as the level of the surface, still water at z = H
-        front, crest, a = _speeds(t, eta, *rec.x_abs)
+    for seed, run in zip(SEEDS, long_waves, strict=True):
+        eta = run["eta"] - H  # recorded as the level of the surface, still water at z = H
+        front, crest, a = _speeds(run["times"], eta, *run["x_abs"])
         print(f"long wave, start seed {seed}: a = {a * 1e3:.1f} mm; front speed {front:.3f} sqrt(g (h + a)), "
               f"crest (hump centroid) {crest:.3f}")
         fronts.append(front)
