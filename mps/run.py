@@ -276,6 +276,12 @@ def _watch(s: State, b: Bounds, info, finite, v_max, outside, leaks, ratio, prm:
 # --------------------------------------------------------------------------------------------- output
 
 
+LEVEL_RULES = {  # the eta variable's level_rule attribute (mps.probes, README "Gauges")
+    "top_edge": "top_edge: upper edge of the top particle of the connected column",
+    "volume": "volume: flat bed + d0^2 * hat-weighted count of the column's fluid particles",
+}
+
+
 def datasets(sim: Simulation) -> dict[str, xr.Dataset]:
     rec = sim.recorder
     n = sim.state.n
@@ -283,7 +289,8 @@ def datasets(sim: Simulation) -> dict[str, xr.Dataset]:
     gauge_vars = {
         "eta": (("gauge", "time"), np.asarray(rec.eta).reshape(len(times), -1).T,
                 {"units": "m", "long_name": "water surface elevation z of the connected fluid column "
-                 "(above still water where the scene puts z = 0 at the still water level, as sloped_beach does)"}),
+                 "(above still water where the scene puts z = 0 at the still water level, as sloped_beach does)",
+                 "level_rule": LEVEL_RULES[sim.scene["gauges"]["rule"]]}),
     }
     if rec.has_solid:
         gauge_vars["interface"] = (("gauge", "time"), np.asarray(rec.interface).reshape(len(times), -1).T,

@@ -41,6 +41,7 @@ def test_expected_variables_and_shapes(short_store):
     assert snaps.p.attrs["units"] == "Pa" and snaps.u.attrs["units"] == "m s-1"
     gauges = open_group(store, "gauges")
     assert gauges.eta.dims == ("gauge", "time")
+    assert gauges.eta.attrs["level_rule"].startswith("top_edge:")  # the scene's gauges.rule, named in the store
     assert "x_front" in gauges  # dam_break sets gauges.front_below_z_m
     assert gauges.time.values[0] == 0.0 and gauges.time.values[-1] == pytest.approx(0.05)
     diag = open_group(store, "diagnostics")
