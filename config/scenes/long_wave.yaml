@@ -28,7 +28,8 @@ gauges:
   x_m: [1.0, 2.0]
   origin: left_wall
   # the level the particles' volume gives, which the dilating surface layer of the paper scheme
-  # does not lift (the top-edge rule reads still water 4-6 mm high here); flat floor under both gauges
+  # does not lift (with the jittered start the top-edge rule read 5.7-7.2 mm at the 1 m gauge at
+  # t = 0.2-0.4 s, where the reference has 1.6 mm); flat floor under both gauges
   rule: volume
 output:
   snapshot_times_s: [0.0, 0.8, 1.6, 2.4]
