@@ -16,8 +16,10 @@ $(STAMP): pyproject.toml constraints.txt
 run: $(STAMP)
 	$(BIN)/snakemake -c2
 
+# two single-thread workers, one per core (pytest-xdist); --dist loadfile keeps a test file on one
+# worker, so a module fixture (the pipeline's DAG run, the long-wave ensemble) runs once
 test: $(STAMP)
-	NUMBA_NUM_THREADS=1 $(BIN)/python -m pytest -q
+	NUMBA_NUM_THREADS=1 $(BIN)/python -m pytest -q -n 2 --dist loadfile
 
 bench: $(STAMP)
 	NUMBA_NUM_THREADS=1 $(BIN)/python benchmarks/bench_step.py
