@@ -3,17 +3,19 @@ plus the two-phase landslide (to show what the solid phase costs, and that a one
 pays nothing for it), and the two dam breaks again with the ``stabilized`` scheme.
 
 Prints ms per step by stage, PPE iterations and microseconds per particle-step. Each case runs
-``--repeat`` times (default 3), each in its own process with NUMBA_NUM_THREADS set; a run warms
-up (compilation, first steps), then times ``--steps`` steps; the median run is reported, with
-the spread of all. It also prints how many PPE rows change per step (particles entering or
-leaving the free surface): each changed row ages the AMG hierarchy kept across steps, which is
-what decides how often it is rebuilt. Single-thread figures come first; numba threads collapse
-when another process holds a core, so run this on an idle machine. The process CPU time per step is printed
-next to the wall time: on a shared machine it is the steadier figure of the single-thread
+``--repeat`` times (default 3), each in its own process with NUMBA_NUM_THREADS set, in rounds
+(each round runs every case once, so a 70k / 18k ratio is also given within each round, where
+the VM's drift hits both cases alike); a run warms up (compilation, first steps), then times
+``--steps`` steps; the median run is reported, with the spread of all. It also prints how
+many PPE rows change per step (particles entering or leaving the free surface): each changed
+row ages the AMG hierarchy kept across steps, which is what decides how often it is rebuilt.
+Single-thread figures come first; numba threads collapse when another process holds a core,
+so run this on an idle machine. The process CPU time per step is printed next to the wall
+time: on a shared machine it is the steadier figure of the single-thread
 cases (it leaves out time spent waiting for a core), and the load average is printed too.
 
     python benchmarks/bench_step.py [--steps 60] [--threads 1,2] [--cases 0,1,2,3,4] [--quick]
-                                    [--set solver.amg_reuse_steps=3 ...]
+                                    [--until T] [--set solver.amg_reuse_steps=3 ...]
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import time
@@ -39,7 +42,7 @@ CASES = [  # (label, scene, overrides)
 RATIO_PAIRS = [(0, 1, "default (paper) scheme"), (3, 4, "stabilized scheme")]  # (18k case, 70k case)
 
 
-def measure(scene_path: str, overrides: list[str], steps: int, warmup: int) -> dict:
+def measure(scene_path: str, overrides: list[str], steps: int, warmup: int, until: float | None = None) -> dict:
     import numpy as np
 
     from mps.model import courant_dt
@@ -56,9 +59,10 @@ def measure(scene_path: str, overrides: list[str], steps: int, warmup: int) -> d
     churn_seconds = 0.0  # spent counting them, left out of the step times
 
     def advance(n, count_churn=False):
+        """n steps, or (n = None) steps until the simulated time reaches ``until``."""
         nonlocal churn_seconds
         its = []
-        for _ in range(n):
+        while (len(its) < n) if n is not None else (s.time < until):
             v_max = float(np.sqrt((s.u[fluid] ** 2 + s.w[fluid] ** 2).max()))
             had_row = stepper.ppe.row_of >= 0  # the particles with a PPE row in the last step
             its.append(stepper.step(s, courant_dt(v_max, prm)).iterations)
@@ -73,7 +77,8 @@ def measure(scene_path: str, overrides: list[str], steps: int, warmup: int) -> d
     stepper.stage_seconds.clear()
     t0 = time.perf_counter()
     c0 = time.process_time()
-    its = advance(steps, count_churn=True)
+    its = advance(None if until else steps, count_churn=True)
+    steps = len(its)
     wall = time.perf_counter() - t0 - churn_seconds
     cpu = time.process_time() - c0 - churn_seconds
     n = s.n
@@ -83,6 +88,8 @@ def measure(scene_path: str, overrides: list[str], steps: int, warmup: int) -> d
         "ms_per_step": 1e3 * wall / steps,
         "cpu_ms_per_step": 1e3 * cpu / steps,
         "us_per_particle_step": 1e6 * wall / steps / n,
+        "steps": steps,
+        "t_end": float(s.time),
         "iterations": float(np.mean(its)),
         "amg_builds": getattr(stepper.solve, "builds", 0) - builds0,
         "rows_changed": float(np.mean(churn)),
@@ -103,33 +110,40 @@ def main() -> int:
     ap.add_argument("--repeat", type=int, default=3,
                     help="fresh processes per case; the median run is printed (this VM's speed drifts "
                          "by up to ~40%% between runs minutes apart)")
+    ap.add_argument("--until", type=float, default=None, metavar="T",
+                    help="time every step after the warm-up until the simulated time reaches T s instead "
+                         "of --steps steps (the whole run: 70k takes ~2x the steps of 18k to a given time, "
+                         "and the later, splashing part of the run costs more per step)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="scene override added to every case (as in `python -m mps run --set`)")
     args = ap.parse_args()
     if args.child:
         case = CASES[int(args.child[0])]
-        print(json.dumps(measure(case[1], case[2] + args.set, args.steps, args.warmup)))
+        print(json.dumps(measure(case[1], case[2] + args.set, args.steps, args.warmup, args.until)))
         return 0
     threads = [1] if args.quick else [int(t) for t in args.threads.split(",")]
     cases = [0] if args.quick else range(len(CASES))
     if args.cases:
         cases = [int(k) for k in args.cases.split(",")]
     steps = 30 if args.quick else args.steps
-    results = {}
+    results = {}  # (case, threads) -> the median run
+    rounds = {}  # (case, threads) -> every run, in round order
     for nt in threads:
-        for k in cases:
-            env = dict(os.environ, NUMBA_NUM_THREADS=str(nt))
-            extra = [a for kv in args.set for a in ("--set", kv)]
-            runs = []
-            for _ in range(max(1, args.repeat)):
+        env = dict(os.environ, NUMBA_NUM_THREADS=str(nt))
+        extra = [a for kv in args.set for a in ("--set", kv)] + (["--until", str(args.until)] if args.until else [])
+        # round-robin: round r runs every case once, so the VM's drift (up to ~40% within
+        # minutes) falls on the cases of one round alike and a ratio is taken within a round
+        for _ in range(max(1, args.repeat)):
+            for k in cases:
                 out = subprocess.run([sys.executable, __file__, "--child", str(k), "x", "--steps", str(steps),
                                       "--warmup", str(args.warmup), *extra], env=env, capture_output=True,
                                      text=True)
                 if out.returncode != 0:
                     print(out.stderr, file=sys.stderr)
                     return 1
-                runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
-            runs.sort(key=lambda run: run["ms_per_step"])
+                rounds.setdefault((k, nt), []).append(json.loads(out.stdout.strip().splitlines()[-1]))
+        for k in cases:
+            runs = sorted(rounds[(k, nt)], key=lambda run: run["ms_per_step"])
             r = runs[len(runs) // 2]  # the median run, with its stages
             results[(k, nt)] = r
             label = CASES[k][0]
@@ -139,7 +153,8 @@ def main() -> int:
                       + " ms/step; the median run:")
             print(f"  {r['ms_per_step']:.2f} ms/step (process CPU {r['cpu_ms_per_step']:.2f}), "
                   f"{r['us_per_particle_step']:.3f} us/particle-step, {r['iterations']:.1f} PPE iterations, "
-                  f"AMG hierarchies built in {steps} steps: {r['amg_builds']}, "
+                  f"AMG hierarchies built in {r['steps']} timed steps (to t = {r['t_end']:.4f} s): "
+                  f"{r['amg_builds']}, "
                   f"load {os.getloadavg()[0]:.2f}")
             print(f"  PPE rows changed per step (particles entering or leaving the free surface): "
                   f"{r['rows_changed']:.1f}")
@@ -153,8 +168,11 @@ def main() -> int:
         for nt in threads:
             if (small, nt) in results and (large, nt) in results:
                 ratio = results[(large, nt)]["us_per_particle_step"] / results[(small, nt)]["us_per_particle_step"]
+                per_round = [b["us_per_particle_step"] / a["us_per_particle_step"]
+                             for a, b in zip(rounds[(small, nt)], rounds[(large, nt)], strict=True)]
                 print(f"\ncost per particle-step 70k / 18k, {scheme}, {nt} thread(s): {ratio:.2f}x "
-                      f"(target <= 1.3x)")
+                      f"(target <= 1.3x); within each round: " + ", ".join(f"{q:.2f}" for q in per_round)
+                      + f" (median {statistics.median(per_round):.2f}x)")
     return 0
 
 
