@@ -17,9 +17,10 @@ run: $(STAMP)
 	$(BIN)/snakemake -c2
 
 # two single-thread workers, one per core (pytest-xdist); --dist loadfile keeps a test file on one
-# worker, so a module fixture (the pipeline's DAG run, the long-wave ensemble) runs once
+# worker, so a module fixture (the pipeline's DAG run, the long-wave ensemble) runs once; files go
+# out longest first (tests/conftest.py SLOW_FILES_FIRST), not by their number of tests
 test: $(STAMP)
-	NUMBA_NUM_THREADS=1 $(BIN)/python -m pytest -q -n 2 --dist loadfile
+	NUMBA_NUM_THREADS=1 $(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder
 
 bench: $(STAMP)
 	NUMBA_NUM_THREADS=1 $(BIN)/python benchmarks/bench_step.py

@@ -2,8 +2,9 @@
 
 Simulations in tests run single-threaded and coarse (the whole suite must stay well under
 15 minutes on 2 cores); set ``NUMBA_NUM_THREADS=1`` when running the suite. ``make test`` runs
-it in two workers (``-n 2 --dist loadfile``): a test file, and so its module fixtures, stays on
-one worker, and a test must not assume it has the machine to itself.
+it in two workers (``-n 2 --dist loadfile``, longest files first: SLOW_FILES_FIRST): a test
+file, and so its module fixtures, stays on one worker, and a test must not assume it has the
+machine to itself.
 """
 
 from __future__ import annotations
@@ -20,6 +21,28 @@ REPO = Path(__file__).resolve().parents[1]
 SCENES = REPO / "config" / "scenes"
 REFERENCE = REPO / "reference"
 G = 9.81
+
+
+# The longest files first (serial, warm numba cache, 2026-12-17: pipeline ~200 s, long-wave
+# ensemble ~130-180 s, studies ~140 s, restart ~60 s, cli ~35 s, two-phase ~30 s; the other
+# files take seconds). `make test`'s two workers (--dist loadfile --no-loadscope-reorder) take
+# files in this order, so the short files fill in at the end instead of one long file running
+# alone while the other worker idles.
+SLOW_FILES_FIRST = (
+    "tests/pipeline/test_pipeline.py",
+    "tests/validation/test_long_wave_celerity.py",
+    "tests/pipeline/test_studies.py",
+    "tests/unit/test_restart.py",
+    "tests/unit/test_cli.py",
+    "tests/validation/test_two_phase.py",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    """Order the collected tests so that SLOW_FILES_FIRST come first, in that order (a stable
+    sort: the tests of a file, and the other files, keep their order)."""
+    rank = {path: k for k, path in enumerate(SLOW_FILES_FIRST)}
+    items.sort(key=lambda item: rank.get(item.nodeid.split("::")[0], len(rank)))
 
 
 @pytest.fixture(scope="session")
