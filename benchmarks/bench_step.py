@@ -11,8 +11,8 @@ many PPE rows change per step (particles entering or leaving the free surface): 
 row ages the AMG hierarchy kept across steps, which is what decides how often it is rebuilt.
 Single-thread figures come first; numba threads collapse when another process holds a core,
 so run this on an idle machine. The process CPU time per step is printed next to the wall
-time: on a shared machine it is the steadier figure of the single-thread
-cases (it leaves out time spent waiting for a core), and the load average is printed too.
+time: on a shared machine it is the steadier figure of the single-thread cases (it leaves out
+time spent waiting for a core), and the load average is printed too.
 
     python benchmarks/bench_step.py [--steps 60] [--threads 1,2] [--cases 0,1,2,3,4] [--quick]
                                     [--until T] [--set solver.amg_reuse_steps=3 ...]

@@ -2,9 +2,9 @@
 
 Simulations in tests run single-threaded and coarse (the whole suite must stay well under
 15 minutes on 2 cores); set ``NUMBA_NUM_THREADS=1`` when running the suite. ``make test`` runs
-it in two workers (``-n 2 --dist loadfile``, longest files first: SLOW_FILES_FIRST): a test
-file, and so its module fixtures, stays on one worker, and a test must not assume it has the
-machine to itself.
+it in two workers (``-n 2 --dist loadfile --no-loadscope-reorder``, longest files first:
+SLOW_FILES_FIRST): a test file, and so its module fixtures, stays on one worker, and a test
+must not assume it has the machine to itself.
 """
 
 from __future__ import annotations
