@@ -24,8 +24,8 @@ G = 9.81
 
 
 # The longest files first (serial, warm numba cache, 2026-12-17: the fine long wave (one run at
-# d0 = 0.005) ~280 s, pipeline ~200 s, long-wave ensemble ~130-180 s, studies ~140 s, restart
-# ~60 s, cli ~35 s, two-phase ~30 s; the other files take seconds). `make test`'s two workers
+# d0 = 0.005) ~280 s beside another run, pipeline ~200 s, long-wave ensemble ~130-180 s, studies
+# ~140 s, restart ~60 s, cli ~35 s, two-phase ~30 s; the other files take seconds). `make test`'s two workers
 # (--dist loadfile --no-loadscope-reorder) take files in this order, so the short files fill in
 # at the end instead of one long file running alone while the other worker idles.
 SLOW_FILES_FIRST = (
