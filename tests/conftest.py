@@ -23,11 +23,12 @@ REFERENCE = REPO / "reference"
 G = 9.81
 
 
-# The longest files first (serial, warm numba cache, 2026-12-17: the fine long wave (one run at
-# d0 = 0.005) ~280 s beside another run, pipeline ~200 s, long-wave ensemble ~130-180 s, studies
-# ~140 s, restart ~60 s, cli ~35 s, two-phase ~30 s; the other files take seconds). `make test`'s two workers
-# (--dist loadfile --no-loadscope-reorder) take files in this order, so the short files fill in
-# at the end instead of one long file running alone while the other worker idles.
+# The longest files first (2026-12-17, warm numba cache: the fine long wave (one run at d0 =
+# 0.005) ~280 s beside another run; serial: pipeline ~200 s, long-wave ensemble ~130-180 s,
+# studies ~140 s, restart ~60 s, cli ~35 s, two-phase ~30 s; the other files take seconds).
+# `make test`'s two workers (--dist loadfile --no-loadscope-reorder) take files in this order, so
+# the short files fill in at the end instead of one long file running alone while the other
+# worker idles.
 SLOW_FILES_FIRST = (
     "tests/validation/test_long_wave_fine.py",
     "tests/pipeline/test_pipeline.py",
