@@ -8,7 +8,8 @@ Prints ms per step by stage, PPE iterations and microseconds per particle-step. 
 the VM's drift hits both cases alike); a run warms up (compilation, first steps), then times
 ``--steps`` steps; the median run is reported, with the spread of all. It also prints how
 many PPE rows change per step (particles entering or leaving the free surface): each changed
-row ages the AMG hierarchy kept across steps, which is what decides how often it is rebuilt.
+row ages the AMG hierarchy kept across steps unless it is refreshed there (``solver.amg_refresh``,
+the default), which is what decides how often it is rebuilt.
 Single-thread figures come first; numba threads collapse when another process holds a core,
 so run this on an idle machine. The process CPU time per step is printed next to the wall
 time: on a shared machine it is the steadier figure of the single-thread cases (it leaves out
@@ -74,6 +75,7 @@ def measure(scene_path: str, overrides: list[str], steps: int, warmup: int, unti
 
     advance(warmup)
     builds0 = getattr(stepper.solve, "builds", 0)
+    refreshes0 = getattr(stepper.solve, "refreshes", 0)
     stepper.stage_seconds.clear()
     t0 = time.perf_counter()
     c0 = time.process_time()
@@ -92,6 +94,7 @@ def measure(scene_path: str, overrides: list[str], steps: int, warmup: int, unti
         "t_end": float(s.time),
         "iterations": float(np.mean(its)),
         "amg_builds": getattr(stepper.solve, "builds", 0) - builds0,
+        "amg_refreshes": getattr(stepper.solve, "refreshes", 0) - refreshes0,
         "rows_changed": float(np.mean(churn)),
         "stages_ms": {k: 1e3 * v / steps for k, v in stepper.stage_seconds.items()},
         "solver": prm.solver,
@@ -154,7 +157,7 @@ def main() -> int:
             print(f"  {r['ms_per_step']:.2f} ms/step (process CPU {r['cpu_ms_per_step']:.2f}), "
                   f"{r['us_per_particle_step']:.3f} us/particle-step, {r['iterations']:.1f} PPE iterations, "
                   f"AMG hierarchies built in {r['steps']} timed steps (to t = {r['t_end']:.4f} s): "
-                  f"{r['amg_builds']}, "
+                  f"{r['amg_builds']}, refreshed: {r.get('amg_refreshes', 0)}, "
                   f"load {os.getloadavg()[0]:.2f}")
             print(f"  PPE rows changed per step (particles entering or leaving the free surface): "
                   f"{r['rows_changed']:.1f}")

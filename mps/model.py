@@ -40,6 +40,7 @@ class Params:
     rtol: float
     max_iterations: int
     amg_reuse_steps: int
+    amg_refresh: bool
     scheme: Scheme
     has_solid: bool
     has_viscosity: bool
@@ -91,6 +92,7 @@ def params_from_scene(scene: dict, kinds: np.ndarray) -> Params:
         rtol=scene["solver"]["rtol"],
         max_iterations=scene["solver"]["max_iterations"],
         amg_reuse_steps=scene["solver"]["amg_reuse_steps"],
+        amg_refresh=scene["solver"]["amg_refresh"],
         scheme=resolve_scheme(scene["scheme"], scene["scheme_options"]),
         has_solid=bool(np.any(kinds == KIND_SOLID)),
         has_viscosity=phys["liquid"]["kinematic_viscosity_m2_s"] > 0.0,

@@ -52,7 +52,7 @@ class Stepper:
         self.pairs = PairList(state.n)  # pairs within re_pnd, per step
         # sa_cg: an SACGSolver; with solver.amg_reuse_steps > 1 it carries its AMG hierarchy
         # across steps (cross-step state dropped by reset_caches())
-        self.solve = make_solver(params.solver, state.n, params.amg_reuse_steps)
+        self.solve = make_solver(params.solver, state.n, params.amg_reuse_steps, params.amg_refresh)
         self.use_min = params.scheme.gradient_reference == "neighbour_min"
         self.clamp = params.scheme.negative_pressure == "clamp"
         lap = params.scheme.ppe_radius == "lap"

@@ -142,7 +142,8 @@ properties:
       method: {description: "PPE solver from mps.pressure.SOLVERS", type: string, default: sa_cg}
       rtol: {description: "relative residual |b - A p| / |b|", type: number, exclusiveMinimum: 0, maximum: 0.1, default: 1.0e-8}
       max_iterations: {type: integer, minimum: 1, default: 5000}
-      amg_reuse_steps: {description: "sa_cg only: consecutive steps that share one AMG hierarchy (1 = rebuilt every step; default 4: every solve still meets rtol on its own matrix, the results move at solver-tolerance level against 1 and depend on the checkpoint times, where the hierarchy is rebuilt)", type: integer, minimum: 1, maximum: 10, default: 4}
+      amg_reuse_steps: {description: "sa_cg only: consecutive steps that share one AMG hierarchy (1 = rebuilt every step; default 8: every solve still meets rtol on its own matrix, the results move at solver-tolerance level against 1 and depend on the checkpoint times, where the hierarchy is rebuilt)", type: integer, minimum: 1, maximum: 10, default: 8}
+      amg_refresh: {description: "sa_cg with amg_reuse_steps > 1: where the free surface (the Dirichlet set) changed since a kept hierarchy was last refreshed, smooth its prolongator rows again there and recompute the coarse rows they reach, level by level, aggregates kept (false: use the kept hierarchy as it is); every solve meets rtol either way", type: boolean, default: true}
   gauges:
     type: object
     additionalProperties: false
@@ -160,7 +161,7 @@ properties:
           wall bed under each gauge)
         enum: [top_edge, volume]
         default: top_edge
-      volume_halfwidth_d0: {description: half-width of the volume rule's hat weight, in d0, type: integer, minimum: 1, maximum: 10, default: 4}
+      volume_halfwidth_d0: {description: half-width of the volume rule's hat weight, in d0, type: integer, minimum: 1, maximum: 10, default: 8}
       interval_s: {type: number, exclusiveMinimum: 0, maximum: 1.0, default: 0.01}
       front_below_z_m:
         description: if set, also record the surge front x_front(time) = max x of fluid particles with z below this

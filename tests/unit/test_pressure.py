@@ -173,3 +173,84 @@ def test_amg_coarse_operators_are_galerkin_products(system):
         assert (np.diag(got) > 0).all()
         r = sp.csr_matrix((Rv[level], Rr[level], Rp[level]), shape=(nc, n)).toarray()
         assert np.array_equal(r, p.T.toarray())
+
+
+def _without_rows(sysm, drop):
+    """The system with rows ``drop`` left out (their particles on the free surface, p = 0): the
+    submatrix, as the assembler would make it (a Dirichlet neighbour keeps its share of the
+    diagonal), rows in the same order."""
+    keep = np.setdiff1d(np.arange(sysm.m), drop)
+    a = sysm.to_scipy().tocsr()[keep][:, keep].tocsr()
+    a.sort_indices()
+    return PPESystem(a.indptr.astype(np.int64), a.indices.astype(np.int64), a.data.copy(), sysm.b[keep].copy(),
+                     sysm.particle_of_row[keep].copy())
+
+
+def test_refreshed_hierarchy_is_the_galerkin_hierarchy_of_the_new_dirichlet_set(system):
+    """A kept AMG hierarchy refreshed for a changed Dirichlet set (``_refresh_hierarchy``):
+    built on the system with 12 rows left out, refreshed for the system with 12 other rows left
+    out (so 12 rows are new and 12 gone, and no other value changes). The result is the
+    hierarchy a build with the same aggregates gives: on every level P_l equals
+    ``_prolongator`` of the level's matrix with the kept aggregates (a new row joins its
+    strongest neighbour's aggregate), A_{l+1} = P_l^T A_l P_l (scipy's product, to rounding),
+    and the coarsest factor is that of the new coarsest matrix. Between two equal systems
+    there is nothing to refresh."""
+    import scipy.sparse as sp
+
+    from mps.pressure import (
+        SA_OMEGA,
+        SA_THETA,
+        _amg_build,
+        _dense_cholesky,
+        _prolongator,
+        _refresh_hierarchy,
+        _row_map,
+        _split,
+    )
+
+    sysm, s = system
+    rows = np.random.default_rng(7).permutation(sysm.m)[:24]
+    ref, now = _without_rows(sysm, rows[:12]), _without_rows(sysm, rows[12:])
+    ptr0, mid0, col0, val0, diag0 = (a.copy() for a in _split(ref))
+    *h0, aggs0 = _amg_build(ptr0, mid0, col0, val0, diag0, SA_THETA, SA_OMEGA, 8, 12)
+    assert len(h0[0]) >= 3, [len(d) for d in h0[4]]
+    row_ref, row_now = _row_map(ref.particle_of_row, s.n), _row_map(now.particle_of_row, s.n)
+    split = _split(now)
+    assert _refresh_hierarchy(tuple(h0), aggs0, row_ref, ptr0, col0, ref.particle_of_row, ptr0, mid0, col0, val0,
+                              diag0, ref.particle_of_row, row_ref, SA_THETA, SA_OMEGA) is None
+    h, aggs = _refresh_hierarchy(tuple(h0), aggs0, row_ref, ptr0, col0, ref.particle_of_row, *split,
+                                 now.particle_of_row, row_now, SA_THETA, SA_OMEGA)
+    Ap, Am, Ac, Av, Ad, _Adinv, Pc, Pv, Rp, Rr, Rv, chol = h
+    assert [len(d) for d in Ad] == [now.m] + [len(d) for d in h0[4][1:]]
+
+    def dense(level):
+        p, c, v, d = Ap[level], Ac[level], Av[level], Ad[level]
+        n = len(d)
+        assert all(c[k] < i for i in range(n) for k in range(p[i], Am[level][i]))
+        assert all(c[k] > i for i in range(n) for k in range(Am[level][i], p[i + 1]))
+        r = np.repeat(np.arange(n), np.diff(p[: n + 1]))
+        return (sp.csr_matrix((v[: p[n]], (r, c[: p[n]])), shape=(n, n)) + sp.diags(d)).toarray()
+
+    def prolongator(pc, pv, n, nc):
+        return sp.csr_matrix((pv.ravel(), (np.repeat(np.arange(n), pc.shape[1]), pc.ravel())), shape=(n, nc)).toarray()
+
+    kept = row_ref[now.particle_of_row]  # the rows that were there keep their aggregate
+    assert np.array_equal(aggs[0][kept >= 0], aggs0[0][kept[kept >= 0]])
+    for level in range(len(Pc)):
+        a = dense(level)
+        n, nc = a.shape[0], len(Ad[level + 1])
+        if level > 0:
+            assert np.array_equal(aggs[level], aggs0[level])
+        p = prolongator(Pc[level], Pv[level], n, nc)
+        pc, pv = _prolongator(Ap[level], Ac[level], Av[level], Ad[level], aggs[level], nc, SA_OMEGA)
+        assert np.abs(p - prolongator(pc, pv, n, nc)).max() <= 1e-14
+        expected = p.T @ a @ p
+        got = dense(level + 1)
+        scale = np.abs(expected).max()
+        assert np.abs(got - expected).max() <= 1e-12 * scale, level
+        assert np.abs(got - got.T).max() <= 1e-12 * scale
+        r = sp.csr_matrix((Rv[level], Rr[level], Rp[level]), shape=(nc, n)).toarray()
+        assert np.array_equal(r, p.T)
+    last = len(Ap) - 1
+    factor = _dense_cholesky(Ap[last], Ac[last], Av[last], Ad[last])
+    assert np.abs(chol - factor).max() <= 1e-12 * np.abs(factor).max()
