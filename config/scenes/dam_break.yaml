@@ -4,13 +4,20 @@
 name: dam_break
 description: Koshizuka & Oka (1996) dam break, L = 0.146 m, column 2L high, tank 4L wide
 d0: 0.004
-t_end: 0.6
+# t_end: past the surge's impact on the far wall (t ~ 0.2 s; the Martin & Moyce comparison needs
+# T = t sqrt(2 g / L) <= 2.8, t <= 0.24 s) and the start of its run-up. Not later: the run-up
+# leaves the 0.35 m wall top as a thin jet (v_max 5.8 m/s at t = 0.27 s) that flies up to
+# 1.41 m above the floor by t = 0.6 s (measured at d0 = 0.004), and on 2026-12-17 a particle of
+# it crossed the left wall's line 1.06 m up at t = 0.533 s, out of the open tank (the
+# outside_tank watch stopped the run; an engine change at solver-tolerance level had moved the
+# spray). At t = 0.4 s the jet is still over the far wall, below 0.8 m (0.75 m in a run with the
+# walls 1.6 m high): to cross the 0.58 m tank by then, water would need more than 4.5 m/s to the
+# left (the crossing particle had 2.2).
+t_end: 0.4
 scheme: paper
 layout: {type: box, width_m: 0.584, height_m: 0.35}
-# After the surge hits the far wall (t ~ 0.2 s) its run-up leaves the 0.35 m wall top as a thin
-# jet (v_max 5.8 m/s at t = 0.27 s) that flies up to 1.41 m above the floor by t = 0.6 s
-# (measured at d0 = 0.004): ballistic water, not a blow-up, so the tank counts 2 m above its
-# walls as inside (checks.headroom_m; with the default 1 m the run stopped at t = 0.577 s).
+# The jet is ballistic water, not a blow-up: the tank counts 2 m above its walls as inside
+# (checks.headroom_m; with the default 1 m and t_end = 0.6 s the run stopped at t = 0.577 s).
 checks: {headroom_m: 2.0}
 fluid:
   - phase: liquid
@@ -20,4 +27,4 @@ gauges:
   origin: left_wall
   front_below_z_m: 0.01
 output:
-  snapshot_times_s: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
+  snapshot_times_s: [0.0, 0.1, 0.2, 0.3, 0.4]

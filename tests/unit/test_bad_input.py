@@ -94,7 +94,7 @@ OVERRIDES = [
     ("landslide", "physics.liquid.density_kg_m3=-1", ["physics.liquid.density_kg_m3 = -1", "> 0"]),
     ("dam_break", "scheme=stabilised", ["scheme = 'stabilised'", "stabilized"]),
     ("dam_break", "solver.method=gmres", ["solver.method = 'gmres'", "sa_cg"]),
-    ("dam_break", "t_end=0.25", ["output.snapshot_times_s", "[0.3, 0.4, 0.5, 0.6]", "t_end = 0.25"]),
+    ("dam_break", "t_end=0.25", ["output.snapshot_times_s", "[0.3, 0.4]", "t_end = 0.25"]),
     ("landslide", "output.snapshot_times_s=[0.0, 3.5]", ["output.snapshot_times_s", "[3.5]", "t_end = 3.0"]),
     ("dam_break", "t_ned=0.5", ["'t_ned'", "did you mean 't_end'"]),
     ("dam_break", "gauges.orign=left_wall", ["'gauges.orign'", "did you mean 'gauges.origin'"]),

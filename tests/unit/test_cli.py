@@ -23,7 +23,7 @@ def test_run_exits_zero_and_writes_complete_store(short_store):
 
 @pytest.mark.slow
 def test_default_dam_break_scene_runs_to_completion(session_tmp):
-    """The scene as shipped (d0 = 0.004, t_end = 0.6 s, the README's first command) completes:
+    """The scene as shipped (d0 = 0.004, t_end = 0.4 s, the README's first command) completes:
     its run-up jet leaves the walls and must not trip the outside-tank watch."""
     out = session_tmp / "dam_break_default.zarr"
     proc = run_cli("run", str(scene_path("dam_break")), "--out", str(out), "--quiet")
@@ -31,7 +31,7 @@ def test_default_dam_break_scene_runs_to_completion(session_tmp):
     assert is_complete(out)
     snaps = open_group(out, "snapshots")
     fluid = snaps["kind"].values <= 1
-    assert float(snaps["time"][-1]) == pytest.approx(0.6)
+    assert float(snaps["time"][-1]) == pytest.approx(0.4)
     assert float(snaps["z"].values[-1][fluid].max()) > 0.35  # the jet is above the walls, inside the tank
 
 
