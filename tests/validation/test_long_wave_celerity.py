@@ -12,7 +12,11 @@ gauge the record carries a shelf of ~7-10 mm ahead of the crest, near half crest
 whose shelf tops half crest height reads an early front). The test therefore runs SEEDS (the first
 five seeds, not chosen by their results) and asserts the median front speed; the single
 runs are printed (seeds 1-5 when this test was written, 2026-12-16: 1.517, 1.005, 1.035, 0.911,
-0.903 c).
+0.903 c; with the AMG refresh, 2026-12-17: 0.951, 1.052, 1.374, 1.049, 0.991 c, median 1.049).
+The margin is thin: at this resolution the ensemble median is ~1.04-1.05 (seeds 1-9: 1.049), and
+a change that moves the results only at solver-tolerance level draws new samples of it, so it
+can tip this test either way. At d0 = 0.005 the median is 1.013 (test_long_wave_fine.py;
+docs/long_wave_celerity_diagnosis.md, session 11).
 
 Measurement rule (stated once): each gauge record eta(t) (every 0.01 s) is smoothed by a 0.09 s
 running mean to remove the d0-scale jitter of surface particles.

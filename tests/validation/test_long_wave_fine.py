@@ -5,8 +5,10 @@ seed, as in the ensemble); the same measurement rule (that module's docstring).
 At the scene's d0 = 0.01 a single run's front scatters from 0.90 to 1.52 sqrt(g (h + a)) with the
 start seed, so that test asserts the median of five. At d0 = 0.005 (the same dt_max = 1e-3 s;
 the Courant limit of eq. 4 binds at 737 of seed 1's 2,668 steps) seeds 1-5 gave 0.997 / 1.013 /
-0.979 / 0.987 / 0.992 (measured 2026-12-17, docs/long_wave_celerity_diagnosis.md): the front
-converges with resolution and the spread shrinks to ~±2%, so one run must meet the 5% band here.
+0.979 / 0.987 / 0.992 (measured 2026-12-17, docs/long_wave_celerity_diagnosis.md), and with
+the AMG refresh (session 11) 0.975 / 1.007 / 1.060 / 1.013 / 1.033 (median 1.013): the front
+converges with resolution and the spread shrinks from 0.90-1.52 to 0.975-1.060, so one run
+is held to the 5% band here (nine of the ten runs so far meet it; seed 1 gives 0.975).
 The crest at the 2 m gauge stays low at this resolution too (19.4-21.2 mm against 24.1 mm in the
 Boussinesq reference); that is documented there, not asserted.
 """

@@ -69,7 +69,8 @@ def test_two_layer_hydrostatic_layered_rho_g_dz(tmp_path):
 def test_equal_densities_reproduce_single_phase_dam_break(tmp_path):
     """With rho_s = rho_l, the dam-break column declared solid (mixture viscosity, two-phase
     PPE and gradient) keeps the one-phase surge front within 1 d0 at every gauge time
-    (0.01 s) to t = 0.4 s. Measured: 0.49 d0 at most (d0 = 0.008 m)."""
+    (0.01 s) to t = 0.4 s. Measured: 0.49 d0 at most (d0 = 0.008 m) when written, 0.28 d0 with
+    the AMG refresh (2026-12-17); the test prints it."""
     common = ["d0=0.008", "t_end=0.4", "output.snapshot_times_s=[]"]
     one = _run(tmp_path, "config/scenes/dam_break.yaml", "one", common)
     two = _run(tmp_path, "config/scenes/dam_break.yaml", "two",
@@ -78,7 +79,9 @@ def test_equal_densities_reproduce_single_phase_dam_break(tmp_path):
     front_one = open_group(one, "gauges").x_front.values
     front_two = open_group(two, "gauges").x_front.values
     assert len(front_one) == len(front_two) == 41
-    assert np.nanmax(np.abs(front_one - front_two)) <= 0.008
+    gap = float(np.nanmax(np.abs(front_one - front_two)))
+    print(f"equal densities: largest surge-front difference from the one-phase run {gap / 0.008:.2f} d0")
+    assert gap <= 0.008
     for store in (one, two):
         assert_conserved(open_group(store, "diagnostics"), root_attrs(store)["particle_counts"])
 
