@@ -23,16 +23,15 @@ REFERENCE = REPO / "reference"
 G = 9.81
 
 
-# The longest files first (2026-12-17, warm numba cache: the fine long wave (one run at d0 =
-# 0.005) ~280 s beside another run; serial: pipeline ~200 s, long-wave ensemble ~130-180 s,
+# The longest files first (2026-12-17, warm numba cache: the long-wave ensemble (three runs at
+# d0 = 0.005, two at a time) ~10-12 min beside the other worker; serial: pipeline ~200 s,
 # studies ~140 s, restart ~60 s, cli ~35 s, two-phase ~30 s; the other files take seconds).
 # `make test`'s two workers (--dist loadfile --no-loadscope-reorder) take files in this order, so
 # the short files fill in at the end instead of one long file running alone while the other
 # worker idles.
 SLOW_FILES_FIRST = (
-    "tests/validation/test_long_wave_fine.py",
-    "tests/pipeline/test_pipeline.py",
     "tests/validation/test_long_wave_celerity.py",
+    "tests/pipeline/test_pipeline.py",
     "tests/pipeline/test_studies.py",
     "tests/unit/test_restart.py",
     "tests/unit/test_cli.py",

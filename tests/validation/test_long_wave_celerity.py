@@ -7,16 +7,22 @@ The start and the level (config/scenes/long_wave.yaml): the fluid particles star
 level the particles' volume gives (gauges.rule: volume, mps.probes); on the lattice start with
 the top-edge rule the front runs at 1.23 c (docs/long_wave_celerity_diagnosis.md).
 
-Ensemble: one run's front time scatters with the surface noise of the paper scheme (at the 2 m
-gauge the record carries a shelf of ~7-10 mm ahead of the crest, near half crest height, so a run
-whose shelf tops half crest height reads an early front). The test therefore runs SEEDS (the first
-five seeds, not chosen by their results) and asserts the median front speed; the single
-runs are printed (seeds 1-5 when this test was written, 2026-12-16: 1.517, 1.005, 1.035, 0.911,
-0.903 c; with the AMG refresh, 2026-12-17: 0.951, 1.052, 1.374, 1.049, 0.991 c, median 1.049).
-The margin is thin: at this resolution the ensemble median is ~1.04-1.05 (seeds 1-9: 1.049), and
-a change that moves the results only at solver-tolerance level draws new samples of it, so it
-can tip this test either way. At d0 = 0.005 the median is 1.013 (test_long_wave_fine.py;
-docs/long_wave_celerity_diagnosis.md, session 11).
+Resolution and ensemble: the test runs the scene at d0 = D0 = 0.005 m (h / d0 = 40; the scene's
+own d0 is 0.01, the paper's), seeds SEEDS = 1-3 (the first three, not chosen by their results),
+and asserts the median front speed. One run's front time scatters with the surface noise of the
+paper scheme: at the 2 m gauge the record rises early, through ~7-10 mm ahead of the crest, near
+half crest height, so a run can read an early front. At d0 = 0.01 single runs scatter from 0.90
+to 1.52 c and the ensemble median sits at the band's edge: seeds 1-5 gave a median of 1.005 when
+this test was written (2026-12-16), 1.049 after the AMG refresh (2026-12-17, seeds 1-9: 1.049;
+14 runs pooled: 1.04). Every solve meets rtol = 1e-8, but the jittered runs amplify
+tolerance-level differences, so any solver change draws new samples, and a median of runs at
+d0 = 0.01 tips either way across the band's edge. At d0 = 0.005 the front converges: seeds 1-5
+give 0.997 / 1.013 / 0.979 / 0.987 / 0.992 (before the refresh) and 0.975 / 1.007 / 1.060 /
+1.013 / 1.033 (after; median 1.013); over these ten runs the mean is 1.006 and the standard
+deviation 0.026, so the median of three (standard error ~0.017) lies ~2.5 standard errors
+inside the band. The crests stay low at both resolutions (2 m gauge 19.4-21.2 mm at d0 = 0.005 against
+24.1 mm in the Boussinesq reference); that is documented, not asserted
+(docs/long_wave_celerity_diagnosis.md, sessions 8 and 11).
 
 Measurement rule (stated once): each gauge record eta(t) (every 0.01 s) is smoothed by a 0.09 s
 running mean to remove the d0-scale jitter of surface particles.
@@ -95,12 +101,13 @@ def test_reference_obeys_the_front_rule_and_not_the_crest_rule():
     assert crest < 0.95
 
 
-SEEDS = (1, 2, 3, 4, 5)
+D0 = 0.005
+SEEDS = (1, 2, 3)
 
 
 def _run_seed(seed: int) -> dict:
     """One run of the ensemble, reduced to what the tests read (picklable: runs in a worker)."""
-    sim = simulate("long_wave", [f"start.seed={seed}"])
+    sim = simulate("long_wave", [f"d0={D0}", f"start.seed={seed}"])
     rec = sim.recorder
     return {"times": np.asarray(rec.times), "eta": np.asarray(rec.eta), "x_abs": tuple(rec.x_abs),
             "diagnostics": {k: np.asarray(v) for k, v in sim.diagnostics.items()}, "counts": sim.counts}
@@ -108,8 +115,9 @@ def _run_seed(seed: int) -> dict:
 
 @pytest.fixture(scope="module")
 def long_waves():
-    """The runs of SEEDS, two at a time in spawned single-thread workers (each run is serial and
-    deterministic, so where it runs does not change it; the machine has two cores)."""
+    """The runs of SEEDS at d0 = D0, two at a time in spawned single-thread workers (each run is
+    serial and deterministic, so where it runs does not change it; the machine has two cores;
+    ~4.5-5.5 min a run)."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
@@ -126,13 +134,13 @@ def test_long_wave_runs_conserve_particles(long_waves):
 
 @pytest.mark.slow
 def test_long_wave_celerity_sqrt_g_h_plus_a(long_waves):
-    """Median over the ensemble of the front speed / sqrt(g (h + a)) within 5% of 1."""
+    """Median over the ensemble (d0 = 0.005) of the front speed / sqrt(g (h + a)) within 5% of 1."""
     fronts, amplitudes = [], []
     for seed, run in zip(SEEDS, long_waves, strict=True):
         eta = run["eta"] - H  # recorded as the level of the surface, still water at z = H
         front, crest, a = _speeds(run["times"], eta, *run["x_abs"])
-        print(f"long wave, start seed {seed}: a = {a * 1e3:.1f} mm; front speed {front:.3f} sqrt(g (h + a)), "
-              f"crest (hump centroid) {crest:.3f}")
+        print(f"long wave, d0 = {D0}, start seed {seed}: a = {a * 1e3:.1f} mm; "
+              f"front speed {front:.3f} sqrt(g (h + a)), crest (hump centroid) {crest:.3f}")
         fronts.append(front)
         amplitudes.append(a)
     front, a = float(np.median(fronts)), float(np.median(amplitudes))
