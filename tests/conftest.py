@@ -24,7 +24,7 @@ G = 9.81
 
 
 # The longest files first (2026-12-17, warm numba cache: the long-wave ensemble (three runs at
-# d0 = 0.005, two at a time) ~10-12 min beside the other worker; serial: pipeline ~200 s,
+# d0 = 0.005, two at a time) 615 s on an otherwise idle slow-phase machine; serial: pipeline ~200 s,
 # studies ~140 s, restart ~60 s, cli ~35 s, two-phase ~30 s; the other files take seconds).
 # `make test`'s two workers (--dist loadfile --no-loadscope-reorder) take files in this order, so
 # the short files fill in at the end instead of one long file running alone while the other

@@ -71,7 +71,8 @@ def test_equal_densities_reproduce_single_phase_dam_break(tmp_path):
     PPE and gradient) keeps the one-phase surge front within 1 d0 at every gauge time
     (0.01 s) to t = 0.4 s. Measured: 0.49 d0 at most (d0 = 0.008 m) when written, 0.28 d0 with
     the AMG refresh (2026-12-17); the test prints it."""
-    common = ["d0=0.008", "t_end=0.4", "output.snapshot_times_s=[]"]
+    d0 = 0.008
+    common = [f"d0={d0}", "t_end=0.4", "output.snapshot_times_s=[]"]
     one = _run(tmp_path, "config/scenes/dam_break.yaml", "one", common)
     two = _run(tmp_path, "config/scenes/dam_break.yaml", "two",
                common + ["fluid.0.phase=solid", "physics.solid.density_kg_m3=1000"])
@@ -80,8 +81,8 @@ def test_equal_densities_reproduce_single_phase_dam_break(tmp_path):
     front_two = open_group(two, "gauges").x_front.values
     assert len(front_one) == len(front_two) == 41
     gap = float(np.nanmax(np.abs(front_one - front_two)))
-    print(f"equal densities: largest surge-front difference from the one-phase run {gap / 0.008:.2f} d0")
-    assert gap <= 0.008
+    print(f"equal densities: largest surge-front difference from the one-phase run {gap / d0:.2f} d0")
+    assert gap <= d0
     for store in (one, two):
         assert_conserved(open_group(store, "diagnostics"), root_attrs(store)["particle_counts"])
 
