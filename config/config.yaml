@@ -75,9 +75,10 @@ speed_accuracy:
       schemes: [paper]
       d0: [0.02, 0.014, 0.01]
       rtol: [1.0e-8]
-    # stabilized at d0 = 0.01 too (first left out when the whole target took ~60 min; with
-    # sa_cg it took 18 min without it). Measured: it fails at t = 2.52 s (a particle leaves the
-    # tank), a row of the table, not a point of the chart (docs/studies.md)
+    # stabilized at d0 = 0.01 too (first left out when the whole target took ~60 min). Measured:
+    # stabilized fails one of its three points (a particle leaves the tank), and which one flips
+    # with solver-tolerance-level changes (0.01 at b0b6e48, 0.014 at 0c74713); a failed point is
+    # a row of the table, not a point of the chart (docs/studies.md)
     points:
       - {scheme: stabilized, d0: 0.02, rtol: 1.0e-8}
       - {scheme: stabilized, d0: 0.014, rtol: 1.0e-8}
