@@ -239,6 +239,34 @@ def crest_table(records: dict[str, tuple[np.ndarray, np.ndarray]], gauges_m: lis
     return out
 
 
+def sensitivity_rows(statuses: dict, d0: dict, table: dict[str, dict],
+                     gauges_m: list[float]) -> tuple[list[str], list[list]]:
+    """The density-sensitivity table: (field names, one row per run, in the order of ``statuses``).
+
+    ``statuses[run]`` is the run's ``--status`` record (``status``, and for a failed run ``time``,
+    ``cause``, ``detail``); ``table`` is :func:`crest_table` of the complete runs only. A failed
+    run is a row with its failure time and cause and no crests: a blow-up is never a result.
+    """
+    fields = ["rho_s_kg_m3", "d0_m", "status"]
+    for x in gauges_m:
+        fields += [f"crest_{x:g}m_m", f"crest_time_{x:g}m_s"]
+    fields.append(f"travel_{gauges_m[0]:g}m_to_{gauges_m[1]:g}m_s" if len(gauges_m) > 1 else "travel_s")
+    fields += ["fail_time_s", "cause"]
+    rows = []
+    for run, status in statuses.items():
+        row = [run, d0[run], status["status"]]
+        if status["status"] == "complete":
+            for c in table[run]["crests"]:
+                row += [round(c.height_m, 4), round(c.time_s, 4)]
+            travel = table[run]["travel_s"]
+            row += [round(travel, 4) if np.isfinite(travel) else "", "", ""]
+        else:
+            row += [""] * (2 * len(gauges_m) + 1)
+            row += [round(float(status["time"]), 4), f"{status['cause']}: {status.get('detail', '')}"]
+        rows.append(row)
+    return fields, rows
+
+
 def crest_ratio(table: dict[str, dict], run: str, reference: str, gauge_index: int = 0) -> float:
     """Crest height of ``run`` over that of ``reference`` at one gauge (single/multi at 1 m)."""
     return table[run]["crests"][gauge_index].height_m / table[reference]["crests"][gauge_index].height_m

@@ -323,7 +323,8 @@ def test_sensitivity_reruns_the_landslide_for_each_rho_s(extras):
         assert scene["d0"] == 0.025 and scene["t_end"] == 2.8  # the quick multiphase.set is kept
         etas[rho] = open_group(store, "gauges").eta.values
     assert not np.allclose(etas[1600], etas[2000], equal_nan=True)  # the density matters
-    for r in rows:
+    for r in rows:  # no quick-config run blows up (a failed one would be a row without crests)
+        assert r["status"] == "complete" and r["cause"] == ""
         assert float(r["crest_1m_m"]) > 0 and float(r["crest_3m_m"]) > 0
 
 

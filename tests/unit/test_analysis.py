@@ -16,6 +16,7 @@ from mps.analysis import (
     paper_findings,
     run_up,
     sediment_at,
+    sensitivity_rows,
     snapshot_index,
 )
 
@@ -158,3 +159,21 @@ def test_paper_findings_report_failures_and_nan():
     assert findings["3 m, single-phase: with the bed the crest is later"].holds is False
     run_up_claim = next(k for k in findings if k.startswith("run-up"))
     assert findings[run_up_claim].holds is False and "n/a" in findings[run_up_claim].ours
+
+
+def test_sensitivity_rows_keep_a_failed_run_as_a_row_without_crests():
+    rec = {2000: (T, np.vstack([bump(0.6, 0.2), bump(1.55, 0.15)]))}
+    table = crest_table(rec, [1.0, 3.0])
+    statuses = {1600: {"status": "failed", "step": 2171, "time": 0.720275, "cause": "outside_tank",
+                       "detail": "1 fluid particles left the tank"},
+                2000: {"status": "complete"}}
+    fields, rows = sensitivity_rows(statuses, {1600: 0.01, 2000: 0.01}, table, [1.0, 3.0])
+    assert fields == ["rho_s_kg_m3", "d0_m", "status", "crest_1m_m", "crest_time_1m_s", "crest_3m_m",
+                      "crest_time_3m_s", "travel_1m_to_3m_s", "fail_time_s", "cause"]
+    failed, complete = (dict(zip(fields, r, strict=True)) for r in rows)
+    assert failed["rho_s_kg_m3"] == 1600 and failed["status"] == "failed"
+    assert all(failed[f] == "" for f in fields[3:8])  # a blow-up has no crests
+    assert failed["fail_time_s"] == pytest.approx(0.7203) and failed["cause"].startswith("outside_tank: 1 fluid")
+    assert complete["status"] == "complete" and complete["fail_time_s"] == "" and complete["cause"] == ""
+    assert complete["crest_1m_m"] == pytest.approx(0.2, abs=1e-3)
+    assert complete["travel_1m_to_3m_s"] == pytest.approx(0.95, abs=0.02)

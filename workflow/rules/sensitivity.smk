@@ -2,7 +2,9 @@
 # gives no sediment density), the gauge records plotted together and their crests tabled.
 # A run is the main multiphase run with physics.solid.density_kg_m3 overridden (the same
 # command and --set overrides as run_multiphase); the rho_s of the main run itself reuses
-# results/multiphase/run instead of running it twice.
+# results/multiphase/run instead of running it twice. A blow-up is recorded in status.json
+# (--status, as in the studies) with the last state in run.failed.zarr beside it, and becomes a
+# row of the table, never a failed job: one density that fails does not stop the others.
 
 
 rule sensitivity_run:
@@ -25,9 +27,7 @@ rule sensitivity_run:
         "echo multiphase: {params.section:q} rho_s={wildcards.rho} > {log}; "
         "NUMBA_NUM_THREADS={threads} python -m mps run {input.scene:q} --out {output:q}/run.zarr "
         "{params.sets} --threads {threads} --checkpoint {CHECKPOINTS}/sensitivity_rho_s_{wildcards.rho} "
-        "2>> {log} "
-        "|| {{ rc=$?; mkdir -p results/failed; rm -rf results/failed/sensitivity_rho_s_{wildcards.rho}.failed.zarr; "
-        "mv {output:q}/run.failed.zarr results/failed/sensitivity_rho_s_{wildcards.rho}.failed.zarr 2> /dev/null; exit $rc; }}"
+        "--status {output:q}/status.json 2>> {log}"
 
 
 rule sensitivity_gauges:
