@@ -47,8 +47,8 @@ for rho, run_dir in zip(rhos, sm.input.runs, strict=True):
               f"{status.get('detail', '')}); a row of the table, not drawn")
         continue
     g = open_group(store, "gauges")
-    rows = [gauge_record(g, x) for x in gauges_m]
-    records[rho] = (rows[0][0], np.vstack([eta for _, eta in rows]))
+    at_gauges = [gauge_record(g, x) for x in gauges_m]
+    records[rho] = (at_gauges[0][0], np.vstack([eta for _, eta in at_gauges]))
 table = crest_table(records, gauges_m, cfg["crest"]["hump_fraction"], cfg["crest"]["prominence_fraction"])
 
 fields, rows = sensitivity_rows(statuses, d0, table, gauges_m)
