@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test bench clean
+.PHONY: run test bench bench-peers clean
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -24,6 +24,14 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	NUMBA_NUM_THREADS=1 $(BIN)/python benchmarks/bench_step.py
+
+# PySPH's dam break against ours (benchmarks/bench_peers.py): time to solution at 1 and 2 threads and
+# the surge fronts against Martin & Moyce. PySPH from PYSPH_PYTHON (an interpreter that has it, e.g.
+# a venv with `pip install pysph==1.0b2`) or from this venv with the `peers` extra
+# (`$(BIN)/pip install -c constraints.txt -e ".[peers]"`); without it, ours only.
+# BENCH_ARGS: e.g. --quick, --threads 1, --repeat 3
+bench-peers: $(STAMP)
+	$(BIN)/python benchmarks/bench_peers.py $(if $(PYSPH_PYTHON),--pysph-python $(PYSPH_PYTHON)) $(BENCH_ARGS)
 
 clean:
 	rm -rf $(VENV) .snakemake .pytest_cache

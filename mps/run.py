@@ -188,7 +188,9 @@ def run(sim: Simulation, log=sys.stderr, checkpoints: Checkpoints | None = None)
         stepper.prime(s)
     # round so that a gauge, a snapshot and a frame time that differ by rounding are one event
     events = np.unique(np.round(np.concatenate([gauge_times, snap_times, frame_times, [t_end]]), 9))
-    events = events[events <= t_end + 1e-12]
+    # against the rounded t_end too: a t_end of more than 9 decimals rounds up as often as down,
+    # and the run must still end at it, not one gauge interval early
+    events = events[events <= round(t_end, 9) + 1e-12]
     gauge_set = set(np.round(gauge_times, 9))
     snap_set = set(np.round(snap_times, 9))
     frame_set = set(np.round(frame_times, 9))

@@ -6,4 +6,4 @@ solvers themselves (numba kernels, compiled on first call); the implementations 
 same methods.
 """
 
-SOLVER_METHODS = ("amg_cg", "cg", "dic_cg", "mic_cg", "sa_cg", "sa_cg_jacobi", "scipy_cg")
+SOLVER_METHODS = ("amg_cg", "cg", "dic_cg", "mic_cg", "sa_cg", "sa_cg_block", "sa_cg_jacobi", "scipy_cg")

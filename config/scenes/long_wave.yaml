@@ -1,18 +1,18 @@
-# Long-wave celerity: still water h = 0.2 m in a flat box 4 m long; an extra water column
+# Long-wave celerity: still water h = 0.2 m in a flat box 3 m long; an extra water column
 # 0.05 m high and 0.3 m wide stands against the left wall and is released at t = 0. The
 # long wave that leaves it (crest a ~ 0.02 m) runs to the right past gauges at 1 m and 2 m;
 # the speed of its front at half crest height must match c = sqrt(g (h + a)) with a the
 # measured crest height (docs/model.md §9: sqrt(g h) = 1.40 m/s in h = 0.2 m). The hump has
-# passed the 2 m gauge by ~1.8 s; the front reflected from the far wall (4 m) is back there
-# only after ~3.5 s, so t_end = 2.4 s sees the whole hump and no reflection. (A 3 m tank with
-# t_end = 1.6 s would cut the hump short at the 2 m gauge.)
+# passed the 2 m gauge by ~1.8 s (Boussinesq reference: 1.73 s); the front reflected from the
+# far wall (3 m) is back there only after ~2.5 s, so t_end = 2.1 s sees the whole hump, a
+# smoothing window after it, and no reflection.
 # Validation: tests/validation/test_long_wave_celerity.py.
 name: long_wave
-description: water column released at one end of a 4 m flat tank 0.2 m deep; wave speed between two gauges
+description: water column released at one end of a 3 m flat tank 0.2 m deep; wave speed between two gauges
 d0: 0.01
-t_end: 2.4
+t_end: 2.1
 scheme: paper
-layout: {type: box, width_m: 4.0, height_m: 0.4}
+layout: {type: box, width_m: 3.0, height_m: 0.4}
 fluid:
   # the extra column first (an earlier region wins a shared site), then the still water
   - phase: liquid
@@ -33,4 +33,4 @@ gauges:
   # t = 0.2-0.4 s, where the reference has 1.6 mm); flat floor under both gauges
   rule: volume
 output:
-  snapshot_times_s: [0.0, 0.8, 1.6, 2.4]
+  snapshot_times_s: [0.0, 0.7, 1.4, 2.1]

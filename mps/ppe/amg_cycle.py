@@ -12,7 +12,14 @@ from numba.typed import List
 
 from mps.ppe.amg_setup import Hierarchy
 from mps.ppe.formats import HALF_ELL_FIT, HALF_ELL_WIDTH, EllHalves, _ell_halves, _half_width
-from mps.ppe.parallel import REDUCTION_BLOCK, block_sum, n_blocks, residual_halves, residual_split
+from mps.ppe.parallel import (
+    REDUCTION_BLOCK,
+    _halves_row,
+    block_sum,
+    n_blocks,
+    residual_halves,
+    residual_split,
+)
 
 
 class LevelWork(NamedTuple):
@@ -190,6 +197,42 @@ def _chol_solve(a, f, x):
 
 
 @njit(cache=True)
+def _coarsest_solve(a, chol, fc, xc):
+    """xc = A_c^-1 fc on the coarsest level ``a``: its dense Cholesky factor ``chol`` when it
+    has one (``_dense_cholesky``), else a forward sweep from zero and four symmetric
+    Gauss-Seidel sweeps."""
+    if chol.shape[0] == fc.shape[0]:
+        _chol_solve(chol, fc, xc)
+    else:
+        _gs_forward_zero(a.ptr, a.mid, a.col, a.val, a.dinv, fc, xc)
+        for _ in range(4):
+            _gs_backward(a.ptr, a.col, a.val, a.dinv, fc, xc)
+            _gs_forward_full(a.ptr, a.col, a.val, a.dinv, fc, xc)
+        _gs_backward(a.ptr, a.col, a.val, a.dinv, fc, xc)
+
+
+@njit(cache=True)
+def _coarse_correction(levels, transfers, chol, work):
+    """The V(1,1)-cycle below the finest level, from work[1].f (the restricted residual) to
+    work[1].x: forward Gauss-Seidel from zero and restriction on the way down, the coarsest
+    solve, prolongation and backward Gauss-Seidel on the way up (at least two levels)."""
+    nlev = len(levels)
+    for l in range(1, nlev - 1):
+        t = transfers[l]
+        a = levels[l]
+        w = work[l]
+        _gs_forward_zero(a.ptr, a.mid, a.col, a.val, a.dinv, w.f, w.x)
+        _restrict_gather(a.ptr, a.mid, a.col, a.val, w.x, t.rptr, t.rrow, t.rval, w.res, work[l + 1].f)
+    lc = nlev - 1
+    _coarsest_solve(levels[lc], chol, work[lc].f, work[lc].x)
+    for l in range(nlev - 2, 0, -1):
+        a = levels[l]
+        w = work[l]
+        _prolong_add(transfers[l].pcol, transfers[l].pval, work[l + 1].x, w.x)
+        _gs_backward(a.ptr, a.col, a.val, a.dinv, w.f, w.x)
+
+
+@njit(cache=True)
 def _vcycle(hierarchy, fine, work, r, z):
     """z = B r, one symmetric V(1,1)-cycle: forward Gauss-Seidel from zero before the coarse
     correction, backward Gauss-Seidel after it (so B is symmetric positive definite and may
@@ -201,45 +244,18 @@ def _vcycle(hierarchy, fine, work, r, z):
     levels, transfers, chol = hierarchy.levels, hierarchy.transfers, hierarchy.coarse_factor
     lcol, lval, ucol, uval = fine.lcol, fine.lval, fine.ucol, fine.uval
     a0 = levels[0]
-    nlev = len(levels)
-    for l in range(nlev - 1):
-        t = transfers[l]
-        if l == 0:
-            _gs_forward_zero_ell(lcol, lval, a0.ptr, a0.mid, a0.col, a0.val, a0.dinv, r, z)
-            _restrict_gather_ell(ucol, uval, a0.ptr, a0.mid, a0.col, a0.val, z, t.rptr, t.rrow, t.rval,
-                                 work[0].res, work[1].f)
-        else:
-            a = levels[l]
-            w = work[l]
-            _gs_forward_zero(a.ptr, a.mid, a.col, a.val, a.dinv, w.f, w.x)
-            _restrict_gather(a.ptr, a.mid, a.col, a.val, w.x, t.rptr, t.rrow, t.rval, w.res, work[l + 1].f)
-    lc = nlev - 1
-    if lc == 0:
-        fc = r
-        xc = z
-    else:
-        fc = work[lc].f
-        xc = work[lc].x
-    if chol.shape[0] == fc.shape[0]:
-        _chol_solve(chol, fc, xc)
-    else:
-        a = levels[lc]
-        _gs_forward_zero(a.ptr, a.mid, a.col, a.val, a.dinv, fc, xc)
-        for _ in range(4):
-            _gs_backward(a.ptr, a.col, a.val, a.dinv, fc, xc)
-            _gs_forward_full(a.ptr, a.col, a.val, a.dinv, fc, xc)
-        _gs_backward(a.ptr, a.col, a.val, a.dinv, fc, xc)
-    if lc == 0:
+    if len(levels) == 1:  # no coarse level: the coarsest solve on A itself
+        _coarsest_solve(a0, chol, r, z)
         rz = 0.0
         for i in range(r.shape[0]):
             rz += r[i] * z[i]
         return rz
-    for l in range(nlev - 2, 0, -1):
-        a = levels[l]
-        w = work[l]
-        _prolong_add(transfers[l].pcol, transfers[l].pval, work[l + 1].x, w.x)
-        _gs_backward(a.ptr, a.col, a.val, a.dinv, w.f, w.x)
-    _prolong_add_parallel(transfers[0].pcol, transfers[0].pval, work[1].x, z)
+    t0 = transfers[0]
+    _gs_forward_zero_ell(lcol, lval, a0.ptr, a0.mid, a0.col, a0.val, a0.dinv, r, z)
+    _restrict_gather_ell(ucol, uval, a0.ptr, a0.mid, a0.col, a0.val, z, t0.rptr, t0.rrow, t0.rval, work[0].res,
+                         work[1].f)
+    _coarse_correction(levels, transfers, chol, work)
+    _prolong_add_parallel(t0.pcol, t0.pval, work[1].x, z)
     return _gs_backward_dot_halves(lcol, lval, ucol, uval, a0.ptr, a0.mid, a0.col, a0.val, a0.dinv, r, z)
 
 
@@ -356,17 +372,7 @@ def _jacobi_vcycle(hierarchy, fine, work, l1inv, r, z, part):
             residual_split(a.ptr, a.col, a.val, a.diag, w.f, w.x, w.res)
         _gather(t.rptr, t.rrow, t.rval, w.res, work[l + 1].f)
     lc = nlev - 1
-    a = levels[lc]
-    fc = work[lc].f
-    xc = work[lc].x
-    if chol.shape[0] == fc.shape[0]:
-        _chol_solve(chol, fc, xc)
-    else:
-        _gs_forward_zero(a.ptr, a.mid, a.col, a.val, a.dinv, fc, xc)
-        for _ in range(4):
-            _gs_backward(a.ptr, a.col, a.val, a.dinv, fc, xc)
-            _gs_forward_full(a.ptr, a.col, a.val, a.dinv, fc, xc)
-        _gs_backward(a.ptr, a.col, a.val, a.dinv, fc, xc)
+    _coarsest_solve(levels[lc], chol, work[lc].f, work[lc].x)
     for l in range(nlev - 2, 0, -1):
         a = levels[l]
         w = work[l]
@@ -378,3 +384,151 @@ def _jacobi_vcycle(hierarchy, fine, work, l1inv, r, z, part):
     residual_halves(fine.lcol, fine.lval, fine.ucol, fine.uval, fine.ptr, fine.mid, fine.col, fine.val, fine.diag,
                     r, z, res)
     return _correct_dot(l1inv[0], res, r, z, part)
+
+
+# ------------------------------------------------------------------- two-colour block Gauss-Seidel
+#
+# The finest level's rows are cut into consecutive chunks of at least ``bandwidth + 1`` rows
+# (and at least REDUCTION_BLOCK), so a row couples only to rows of its own chunk and of the two
+# chunks beside it. Sweeping the even chunks first and then the odd ones is Gauss-Seidel in the
+# row order pi = (even chunks, odd chunks), each chunk in row order: chunks of one colour do not
+# couple, so they are swept in parallel and the result is that of the serial sweep in pi,
+# whatever thread takes whatever chunk. The backward sweep in the reverse of pi is its adjoint,
+# so the V(1,1)-cycle stays symmetric positive definite (Saad, Iterative Methods for Sparse
+# Linear Systems, 2003, sec. 12.4, multicolouring). In the lattice (cell) row order of the
+# assembly a row's neighbours lie within a few columns of cells, so the rows with a neighbour
+# in another chunk ("crossing" rows) are a band at each chunk boundary; the other rows are swept
+# and restricted exactly as in ``_vcycle`` (lower half forward from zero, r = -U x). The coarser
+# levels keep the serial sweeps of ``_vcycle`` (a tenth of the finest level's work, or less).
+
+CHUNK_BANDWIDTHS = 4  # a chunk is at least this many bandwidths long (and REDUCTION_BLOCK rows): the
+# crossing band at its two ends is then at most about half of it
+
+
+class BlockVCycle(NamedTuple):
+    """:class:`VCycle` with the finest level's sweeps in two-colour chunks (``_block_vcycle``):
+    also the chunk boundaries ``bounds`` and the crossing-row flags ``crossing``
+    (``_chunks``)."""
+
+    hierarchy: Hierarchy
+    fine: EllHalves
+    work: List
+    bounds: np.ndarray
+    crossing: np.ndarray
+
+
+@njit(cache=True, parallel=True)
+def _chunks(ptr, col, n):
+    """(bounds, crossing): boundaries 0 = b_0 < b_1 < ... < b_K = n of consecutive row chunks
+    of max(REDUCTION_BLOCK, CHUNK_BANDWIDTHS (bandwidth + 1)) rows (the last one shorter),
+    bandwidth = max |j - i| over the off-diagonal entries (i, j), so a row couples to its chunk
+    and the two beside it only; crossing[i] = 1 where row i has a neighbour in another chunk.
+    Both depend on the matrix alone (a maximum is the same in any order), never on the thread
+    count."""
+    reach = np.zeros(n, dtype=np.int64)
+    for i in prange(n):
+        d = 0
+        for k in range(ptr[i], ptr[i + 1]):
+            d = max(d, abs(col[k] - i))
+        reach[i] = d
+    bandwidth = reach.max() if n > 0 else 0
+    size = max(REDUCTION_BLOCK, CHUNK_BANDWIDTHS * (bandwidth + 1))
+    nchunks = max((n + size - 1) // size, 1)
+    bounds = np.empty(nchunks + 1, dtype=np.int64)
+    for k in range(nchunks):
+        bounds[k] = k * size
+    bounds[nchunks] = n
+    crossing = np.zeros(n, dtype=np.uint8)
+    for i in prange(n):
+        lo = (i // size) * size
+        if i - reach[i] < lo or i + reach[i] >= lo + size:  # else no neighbour can be outside
+            hi = min(lo + size, n)
+            for k in range(ptr[i], ptr[i + 1]):
+                if col[k] < lo or col[k] >= hi:
+                    crossing[i] = 1
+                    break
+    return bounds, crossing
+
+
+@njit(cache=True, parallel=True)
+def _block_gs_forward_zero(lcol, lval, ucol, uval, ptr, mid, col, val, dinv, f, x, bounds, crossing):
+    """Forward Gauss-Seidel from x = 0 in the two-colour chunk order: the even chunks in
+    parallel (their rows see only rows below them in the chunk, the odd chunks beside them
+    still zero: the lower half), then the odd chunks in parallel (their rows see the rows below
+    them in the chunk and, crossing rows, the swept even chunks beside them: the upper half
+    too)."""
+    n = dinv.shape[0]
+    nchunks = bounds.shape[0] - 1
+    for i in prange(n):
+        x[i] = 0.0
+    for kk in prange((nchunks + 1) // 2):
+        k = 2 * kk
+        for i in range(bounds[k], bounds[k + 1]):
+            x[i] = _lower_sum(lcol, lval, ptr, mid, col, val, x, i, f[i]) * dinv[i]
+    for kk in prange(nchunks // 2):
+        k = 2 * kk + 1
+        for i in range(bounds[k], bounds[k + 1]):
+            s = _lower_sum(lcol, lval, ptr, mid, col, val, x, i, f[i])
+            if crossing[i]:
+                s = _upper_sum(ucol, uval, ptr, mid, col, val, x, i, s)
+            x[i] = s * dinv[i]
+
+
+@njit(cache=True, parallel=True)
+def _block_restrict_gather(lcol, lval, ucol, uval, ptr, mid, col, val, diag, f, x, crossing, rptr, rrow, rval,
+                           res, fc):
+    """fc = P^T r, r = f - A x right after ``_block_gs_forward_zero``: r = -U x on a row with
+    all its neighbours in its chunk (as ``_restrict_gather_ell``), the full f - A x on a
+    crossing row; then the gather through R = P^T, parallel over coarse rows."""
+    for i in prange(x.shape[0]):
+        if crossing[i]:
+            res[i] = f[i] - _halves_row(lcol, lval, ucol, uval, ptr, mid, col, val, diag, x, i)
+        else:
+            res[i] = _upper_sum(ucol, uval, ptr, mid, col, val, x, i, 0.0)
+    for c in prange(fc.shape[0]):
+        s = 0.0
+        for t in range(rptr[c], rptr[c + 1]):
+            s += rval[t] * res[rrow[t]]
+        fc[c] = s
+
+
+@njit(cache=True, parallel=True)
+def _block_gs_backward_dot(lcol, lval, ucol, uval, ptr, mid, col, val, dinv, f, x, bounds, part):
+    """The adjoint of ``_block_gs_forward_zero``'s order: the odd chunks in parallel, then the
+    even ones, each chunk from its last row to its first, x_i = (f_i - sum_{j!=i} a_ij x_j) /
+    a_ii. Returns f . x, summed per chunk (into ``part``) and then in chunk order."""
+    nchunks = bounds.shape[0] - 1
+    for c in range(2):
+        colour = 1 - c  # odd chunks first
+        for kk in prange((nchunks + 1 - colour) // 2):
+            k = 2 * kk + colour
+            fx = 0.0
+            for i in range(bounds[k + 1] - 1, bounds[k] - 1, -1):
+                s = _lower_sum(lcol, lval, ptr, mid, col, val, x, i, f[i])
+                xi = _upper_sum(ucol, uval, ptr, mid, col, val, x, i, s) * dinv[i]
+                x[i] = xi
+                fx += xi * f[i]
+            part[k] = fx
+    return block_sum(part, nchunks)
+
+
+@njit(cache=True)
+def _block_vcycle(hierarchy, fine, work, bounds, crossing, r, z, part):
+    """z = B r, the symmetric V(1,1)-cycle of ``_vcycle`` with the finest level's sweeps in
+    two-colour chunks (``_block_gs_forward_zero``, ``_block_gs_backward_dot``) and its
+    restriction through ``_block_restrict_gather``: every step on the finest level is
+    parallel; the coarser levels as in ``_vcycle``. Returns r . z."""
+    levels, transfers, chol = hierarchy.levels, hierarchy.transfers, hierarchy.coarse_factor
+    nlev = len(levels)
+    if nlev == 1:  # no coarse level: the coarsest solve of ``_vcycle`` on A itself
+        return _vcycle(hierarchy, fine, work, r, z)
+    f0 = fine
+    t0 = transfers[0]
+    _block_gs_forward_zero(f0.lcol, f0.lval, f0.ucol, f0.uval, f0.ptr, f0.mid, f0.col, f0.val, levels[0].dinv, r,
+                           z, bounds, crossing)
+    _block_restrict_gather(f0.lcol, f0.lval, f0.ucol, f0.uval, f0.ptr, f0.mid, f0.col, f0.val, f0.diag, r, z,
+                           crossing, t0.rptr, t0.rrow, t0.rval, work[0].res, work[1].f)
+    _coarse_correction(levels, transfers, chol, work)
+    _prolong_add_parallel(t0.pcol, t0.pval, work[1].x, z)
+    return _block_gs_backward_dot(f0.lcol, f0.lval, f0.ucol, f0.uval, f0.ptr, f0.mid, f0.col, f0.val,
+                                  levels[0].dinv, r, z, bounds, part)

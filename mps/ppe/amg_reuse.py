@@ -473,7 +473,8 @@ class SACGSolver:
     dependence on the thread count or the machine).
 
     ``smoother``: the V-cycle's, one of ``SMOOTHERS`` ("gauss_seidel", the default: serial
-    sweeps; "l1_jacobi": parallel over rows, ``_jacobi_vcycle``)."""
+    sweeps; "l1_jacobi": parallel over rows, ``_jacobi_vcycle``; "block_gauss_seidel": the
+    finest level's sweeps parallel over two-colour row chunks, ``_block_vcycle``)."""
 
     def __init__(self, n_particles: int, reuse: int = SA_REUSE, theta: float = SA_THETA, omega: float = SA_OMEGA,
                  max_coarse: int = SA_MAX_COARSE, slack: int = SA_REUSE_SLACK, refresh: bool = True,

@@ -2,7 +2,8 @@
 
 Its vector updates and matrix products run parallel over rows (:mod:`mps.ppe.parallel`), every
 dot product summed in fixed blocks of rows, so the iterates are the same bits at any thread
-count; the preconditioners' triangular sweeps (Gauss-Seidel, incomplete Cholesky) are serial.
+count; the preconditioners' triangular sweeps (Gauss-Seidel, incomplete Cholesky) are serial,
+except the finest level's two-colour block Gauss-Seidel (``block_gauss_seidel``).
 
 Every solver takes (system, x0, rtol, max_iterations) and returns (x, iterations, residual) with
 residual = |b - A x| / |b|, the TRUE relative residual (recomputed from x once at the end; CG
@@ -16,7 +17,17 @@ import numpy as np
 from numba import njit, types
 from numba.extending import overload
 
-from mps.ppe.amg_cycle import JacobiVCycle, VCycle, _amg_work, _jacobi_vcycle, _l1_inverses, _vcycle
+from mps.ppe.amg_cycle import (
+    BlockVCycle,
+    JacobiVCycle,
+    VCycle,
+    _amg_work,
+    _block_vcycle,
+    _chunks,
+    _jacobi_vcycle,
+    _l1_inverses,
+    _vcycle,
+)
 from mps.ppe.formats import ELL_WIDTH, EllHalves, EllHead, _ell_head
 from mps.ppe.incomplete_cholesky import IncompleteCholesky, _mic_apply_dot, _mic_factor
 from mps.ppe.parallel import (
@@ -30,7 +41,8 @@ from mps.ppe.parallel import (
     spmv_dot_halves,
 )
 
-SMOOTHERS = ("gauss_seidel", "l1_jacobi")  # the V-cycle's smoother, by index (``_amg_pcg``)
+# the V-cycle's smoother, by index (``_amg_pcg``)
+SMOOTHERS = ("gauss_seidel", "l1_jacobi", "block_gauss_seidel")
 
 
 def _is(numba_type, cls) -> bool:
@@ -63,8 +75,9 @@ def _operator_dot_kind(operator, v, out, part):
 def _precondition_dot(preconditioner, r, z, part):
     """z = M^-1 r, returns r . z; ``preconditioner`` = () (none: z = r, the dot in fixed blocks,
     ``copy_dot``), an :class:`IncompleteCholesky` (MIC(0)/DIC(0), ``_mic_apply_dot``), a
-    :class:`VCycle` (Gauss-Seidel, ``_vcycle``) or a :class:`JacobiVCycle` (l1-Jacobi,
-    ``_jacobi_vcycle``). Jitted code only."""
+    :class:`VCycle` (Gauss-Seidel, ``_vcycle``), a :class:`JacobiVCycle` (l1-Jacobi,
+    ``_jacobi_vcycle``) or a :class:`BlockVCycle` (two-colour block Gauss-Seidel,
+    ``_block_vcycle``). Jitted code only."""
     raise NotImplementedError("_precondition_dot is resolved at numba compile time (see its overload)")
 
 
@@ -79,6 +92,11 @@ def _precondition_dot_kind(preconditioner, r, z, part):
         def vcycle(preconditioner, r, z, part):
             return _vcycle(preconditioner.hierarchy, preconditioner.fine, preconditioner.work, r, z)
         return vcycle
+    if _is(preconditioner, BlockVCycle):
+        def block_vcycle(preconditioner, r, z, part):
+            m = preconditioner
+            return _block_vcycle(m.hierarchy, m.fine, m.work, m.bounds, m.crossing, r, z, part)
+        return block_vcycle
     if _is(preconditioner, JacobiVCycle):
         def jacobi_vcycle(preconditioner, r, z, part):
             m = preconditioner
@@ -157,9 +175,13 @@ def _ic_pcg(ptr, mid, col, val, diag, b, x, rtol, maxiter, precondition, tau):
 def _amg_pcg(hierarchy, b, x, rtol, maxiter, smoother):
     """``_pcg`` preconditioned by an AMG V-cycle of a :class:`mps.ppe.amg_setup.Hierarchy`, the
     finest level in ELL halves for both the V-cycle's sweeps and the CG's products. ``smoother``
-    indexes ``SMOOTHERS``: 0 Gauss-Seidel (``_vcycle``), 1 l1-Jacobi (``_jacobi_vcycle``)."""
+    indexes ``SMOOTHERS``: 0 Gauss-Seidel (``_vcycle``), 1 l1-Jacobi (``_jacobi_vcycle``), 2
+    two-colour block Gauss-Seidel on the finest level (``_block_vcycle``)."""
     fine, work = _amg_work(hierarchy.levels)
     a0 = hierarchy.levels[0]
+    if smoother == 2:
+        pre = BlockVCycle(hierarchy, fine, work, *_chunks(a0.ptr, a0.col, a0.diag.shape[0]))
+        return _pcg(fine, pre, a0.ptr, a0.col, a0.val, a0.diag, b, x, rtol, maxiter)
     if smoother == 1:
         pre = JacobiVCycle(hierarchy, fine, work, _l1_inverses(hierarchy.levels))
         return _pcg(fine, pre, a0.ptr, a0.col, a0.val, a0.diag, b, x, rtol, maxiter)

@@ -67,16 +67,24 @@ def solve_sa_cg_jacobi(system: PPESystem, x0: np.ndarray, rtol: float, max_itera
     return solve_sa_cg(system, x0, rtol, max_iterations, smoother="l1_jacobi")
 
 
+def solve_sa_cg_block(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: int):
+    """``solve_sa_cg`` with the finest level's Gauss-Seidel sweeps in two-colour row chunks
+    (:func:`mps.ppe.amg_cycle._block_vcycle`): parallel over chunks, the same bits at any
+    thread count."""
+    return solve_sa_cg(system, x0, rtol, max_iterations, smoother="block_gauss_seidel")
+
+
 def make_solver(name: str, n_particles: int, amg_reuse_steps: int = SA_REUSE, amg_refresh: bool = True):
-    """The solver a stepper calls: ``SOLVERS[name]``, except ``sa_cg`` and ``sa_cg_jacobi``,
-    which get a :class:`SACGSolver` of their own (hierarchy reuse and refresh; its ``reset()``
-    drops the cache) with Gauss-Seidel or l1-Jacobi smoothing."""
+    """The solver a stepper calls: ``SOLVERS[name]``, except the AMG-CG methods of
+    ``SA_SMOOTHER``, which get a :class:`SACGSolver` of their own (hierarchy reuse and refresh;
+    its ``reset()`` drops the cache) with their smoother."""
     if name in SA_SMOOTHER:
         return SACGSolver(n_particles, reuse=amg_reuse_steps, refresh=amg_refresh, smoother=SA_SMOOTHER[name])
     return SOLVERS[name]
 
 
-SA_SMOOTHER = {"sa_cg": "gauss_seidel", "sa_cg_jacobi": "l1_jacobi"}  # AMG-CG methods by smoother
+# AMG-CG methods by smoother
+SA_SMOOTHER = {"sa_cg": "gauss_seidel", "sa_cg_jacobi": "l1_jacobi", "sa_cg_block": "block_gauss_seidel"}
 
 
 SOLVERS = {
@@ -85,6 +93,7 @@ SOLVERS = {
     "mic_cg": solve_mic_cg,
     "sa_cg": solve_sa_cg,
     "sa_cg_jacobi": solve_sa_cg_jacobi,
+    "sa_cg_block": solve_sa_cg_block,
     "scipy_cg": solve_scipy_cg,
     "amg_cg": solve_amg_cg,
 }

@@ -1,8 +1,9 @@
 """Targets ensemble and convergence on config/quick.yaml (docs/pipeline.md), then their caching.
 
 The repository is copied to a temporary directory as in test_pipeline.py and
-`snakemake -c2 ensemble convergence --configfile config/quick.yaml` is run there: three members of
-the quick main chain (d0 = 0.025 m) and the quick landslide at d0 = 0.04, 0.03, 0.025 m.
+`snakemake -c1 ensemble convergence --configfile config/quick.yaml` is run there (one core: a
+test worker holds one): three members of the quick main chain (d0 = 0.025 m) and the quick
+landslide at d0 = 0.04, 0.03, 0.025 m.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ RUN_DIRS = {"multiphase": "multiphase/run", "flat": "single/flat/run", "bed": "s
 def built(tmp_path_factory):
     work = copy_checkout(tmp_path_factory.mktemp("ensemble"))
     start = time.perf_counter()
-    res = _snakemake(work, "-c2", *TARGETS, timeout=3600)
+    res = _snakemake(work, "-c1", *TARGETS, timeout=3600)
     assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]
     print(f"ensemble + convergence (quick): {time.perf_counter() - start:.0f} s")
     return work

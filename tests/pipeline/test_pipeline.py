@@ -1,13 +1,14 @@
 """The Snakemake pipeline end to end on config/quick.yaml, then its caching (docs/pipeline.md).
 
 The repository's Snakefile, workflow/, config/ and mps/ are copied to a temporary directory
-(mtimes kept, numba caches included) and the whole DAG is run there with `snakemake -c2`.
+(mtimes kept, numba caches included) and the whole DAG is run there with `snakemake -c1` (a test worker holds one core).
 The caching tests then edit one thing at a time in the copy and check with `snakemake -n`
 which rules would rerun. Runs in a few minutes on 2 cores.
 """
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 import re
@@ -21,6 +22,7 @@ import numpy as np
 import pytest
 import yaml
 
+from mps.analysis import gauge_record, gauges_from, main_crest
 from mps.store import is_complete, open_group, root_attrs
 from tests.conftest import assert_same_arrays
 
@@ -73,7 +75,7 @@ def copy_checkout(work: Path, names=("Snakefile", "workflow", "config", "mps")) 
 def quick(tmp_path_factory):
     work = copy_checkout(tmp_path_factory.mktemp("pipeline"))
     start = time.perf_counter()
-    res = _snakemake(work, "-c2")
+    res = _snakemake(work, "-c1")
     elapsed = time.perf_counter() - start
     assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]
     print(f"quick pipeline: {elapsed:.0f} s")
@@ -125,7 +127,6 @@ def test_gauge_records_and_crests(quick):
         g = open_group(quick / f"results/{run}/run.zarr", "gauges")
         assert g.sizes["time"] > 100
         assert np.all(np.isfinite(g.eta.values[:, 0]))
-    import csv
 
     rows = list(csv.DictReader((quick / "results/tables/gauges.csv").open()))
     assert [r["run"] for r in rows] == ["multiphase", "flat", "bed"]
@@ -313,7 +314,7 @@ def test_killed_job_resumes_from_its_checkpoint(quick, tmp_path):
 @pytest.fixture(scope="module")
 def extras(quick):
     start = time.perf_counter()
-    res = _snakemake(quick, "-c2", "animations", "sensitivity")
+    res = _snakemake(quick, "-c1", "animations", "sensitivity")
     assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]
     print(f"animations + sensitivity: {time.perf_counter() - start:.0f} s")
     return quick
@@ -355,7 +356,6 @@ def test_animations_show_every_frame_of_every_run(extras):
 
 
 def test_sensitivity_reruns_the_landslide_for_each_rho_s(extras):
-    import csv
 
     rows = list(csv.DictReader((extras / "results/tables/sensitivity_rho_s.csv").open()))
     assert [float(r["rho_s_kg_m3"]) for r in rows] == [1600.0, 2000.0, 2650.0]
@@ -403,3 +403,98 @@ def test_report_gathers_every_figure_with_its_config(extras):
     # captions name the config files and the sections that made each result
     assert "config/config.yaml + config/quick.yaml" in html
     assert "Made by" in html and "physics.solid.density_kg_m3" in html
+
+
+# --------------------------------------------------------------------------------------------- target readings
+# (docs/model.md §7.4) on the runs of the quick pipeline above: one more extraction and 6 more
+# single-phase runs at d0 = 0.025 m
+
+# config/quick.yaml keeps heights: [crest]: both origins x both placements, 4 readings (the
+# crest-to-trough height of H and of the findings: tests/unit/test_readings.py)
+READINGS = [(o, h, p) for o in ("shoreline", "toe") for h in ("crest",)
+            for p in ("still_water", "still_water_toe")]
+DEFAULT = ("shoreline", "crest", "still_water")
+
+
+@pytest.fixture(scope="module")
+def readings_built(quick):
+    start = time.perf_counter()
+    res = _snakemake(quick, "-c1", "readings", timeout=3600)
+    assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]
+    print(f"readings (quick): {time.perf_counter() - start:.0f} s")
+    return quick
+
+
+def _rows(path):
+    with path.open(newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _extract(work, origin, height):
+    sub = "results/extract" if (origin, height) == DEFAULT[:2] else f"results/readings/{origin}/{height}/extract"
+    return root_attrs(work / sub / "extract.zarr")
+
+
+def test_every_reading_is_a_row_and_the_default_is_the_compare_table(readings_built):
+    rows = _rows(readings_built / "results/tables/readings.csv")
+    assert [(r["origin"], r["height"], r["placement"]) for r in rows] == READINGS
+    assert [r["default"] for r in rows] == [str(key == DEFAULT) for key in READINGS]
+    for r in rows:
+        assert r["members"] == "1" and r["findings"] == "12"
+        assert int(r["holds"]) == sum(int(r[f"finding_{i}"]) for i in range(1, 13))
+    # the default reading's findings are those of compare (same stores, same rules)
+    lines = (readings_built / "results/tables/paper_findings.md").read_text().splitlines()
+    compare = [line.rstrip(" |").rsplit("| ", 1)[1] == "yes" for line in lines
+               if line.startswith("| ") and line[2].isdigit()]
+    default = next(r for r in rows if r["default"] == "True")
+    assert [default[f"finding_{i}"] == "1" for i in range(1, 13)] == compare
+    md = (readings_built / "results/tables/readings.md").read_text()
+    assert "| shoreline (default) | crest | still_water |" in md and md.count(" of 12 |") == len(READINGS)
+
+
+def test_h_follows_the_origin_and_the_height(readings_built):
+    multi = readings_built / "results/multiphase/run/run.zarr"
+    gauges = open_group(multi, "gauges")
+    by_origin = open_group(multi, "gauges_by_origin")
+    heights = {}
+    for origin in ("shoreline", "toe"):
+        crest = main_crest(*gauge_record(gauges_from(gauges, by_origin, origin), 1.0))
+        for height, expected in (("crest", crest.height_m), ("crest_to_trough", crest.wave_height_m)):
+            if (origin, height, DEFAULT[2]) not in READINGS:
+                continue
+            ex = _extract(readings_built, origin, height)
+            assert ex["H_m"] == pytest.approx(expected, rel=1e-12), (origin, height)
+            assert ex["W_m"] == pytest.approx(ex["V_m2"] / ex["H_m"], rel=1e-12)
+            heights[(origin, height)] = ex["H_m"]
+    assert len(set(heights.values())) == len(heights) == 2  # a column for each origin
+
+
+def test_the_toe_placement_runs_its_own_column(readings_built):
+    x_toe = 0.2 / np.tan(np.radians(10.0))
+    for origin, height, placement in READINGS:
+        if (origin, height, placement) == DEFAULT:
+            continue
+        for variant in ("flat", "bed"):
+            base = readings_built / f"results/readings/{origin}/{height}/{placement}/{variant}"
+            setup = base / "setup/particles.zarr"
+            column = json.loads(root_attrs(setup)["scene"])["fluid"][-1]["rectangle"]
+            x0 = x_toe if placement == "still_water_toe" else 0.0
+            assert column["x_m"][0] == pytest.approx(x0, abs=1e-12)
+            ex = _extract(readings_built, origin, height)
+            assert column["z_m"] == [0.0, ex["H_m"]]
+            assert column["x_m"][1] == pytest.approx(x0 + ex["W_m"], abs=1e-12)
+            status = json.loads((base / "run/status.json").read_text())["status"]
+            assert status == "complete" or status == "failed"
+            if status == "complete":
+                assert is_complete(base / "run/run.zarr")
+
+
+def test_completed_readings_are_up_to_date_and_one_placement_needs_no_new_run(readings_built):
+    assert dry_jobs(readings_built, "readings") == {}
+    path = readings_built / "config/quick.yaml"
+    original = edit_quick_config(readings_built,
+                                 lambda c: c.setdefault("readings", {}).update(placements=["still_water"]))
+    try:
+        assert dry_jobs(readings_built, "readings") == {"readings_table": 1}  # its runs are built already
+    finally:
+        path.write_text(original)

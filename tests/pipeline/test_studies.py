@@ -1,9 +1,9 @@
 """The study targets `speed_accuracy` and `stability` on config/quick.yaml (docs/studies.md).
 
-Runs both targets with `snakemake -c2` in a temporary copy of the repository (the helpers of
-test_pipeline.py), checks their tables and charts, their caching (adding a point reruns only
-that point and its chart) and that a run stopped by an engine watch is a row of the stability
-table, not a failed workflow. A few minutes on 2 cores.
+Runs both targets with `snakemake -c1` (a test worker holds one core) in a temporary copy of
+the repository (the helpers of test_pipeline.py), checks their tables and charts, their
+caching (adding a point reruns only that point and its chart) and that a run stopped by an
+engine watch is a row of the stability table, not a failed workflow. A few minutes.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ def _float(v: str) -> float:
 def studies(tmp_path_factory):
     work = copy_checkout(tmp_path_factory.mktemp("studies"),
                          ("Snakefile", "workflow", "config", "mps", "reference"))
-    res = _snakemake(work, "-c2", *TARGETS)
+    res = _snakemake(work, "-c1", *TARGETS, timeout=3600)
     assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]
     return work
 
@@ -159,7 +159,7 @@ def test_a_run_stopped_by_an_engine_watch_is_a_row(studies):
     try:
         n = len(_merged_config(studies)["stability"]["alpha_dt"]) * 2 * 2
         assert dry_jobs(studies, "stability") == {"stability_run": n, "stability_summary": 1}
-        res = _snakemake(studies, "-c2", "stability")
+        res = _snakemake(studies, "-c1", "stability")
         assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]
         rows = _rows(studies / "results/tables/stability_dam_break.csv")
         assert rows and all(r["status"] == "failed" for r in rows)

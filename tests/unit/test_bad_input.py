@@ -86,7 +86,7 @@ OVERRIDES = [
     ("landslide", "gauges.origin=toe", []),  # valid: checked below, the toe is an origin of sloped_beach
     ("landslide", "fluid.0.above_bed.x_m=[-1.6,-1.4]", ["fluid.0.above_bed.x_m = [-1.6, -1.4]", "end wall"]),
     ("long_wave", "fluid.0.rectangle.x_m=[-0.1,0.3]", ["fluid.0.rectangle", "(-0.1, 0.0)", "wall"]),
-    ("long_wave", "fluid.0.rectangle.x_m=[3.9,4.2]", ["fluid.0.rectangle", "(4.2, 0.0)", "wall"]),
+    ("long_wave", "fluid.0.rectangle.x_m=[2.9,3.2]", ["fluid.0.rectangle", "(3.2, 0.0)", "wall"]),
     ("two_layer", "physics.solid.density_kg_m3=0", ["physics.solid.density_kg_m3 = 0", "> 0"]),
     ("landslide", "physics.liquid.density_kg_m3=-1", ["physics.liquid.density_kg_m3 = -1", "> 0"]),
     ("dam_break", "scheme=stabilised", ["scheme = 'stabilised'", "stabilized"]),

@@ -309,12 +309,12 @@ def test_fixed_block_reductions_sum_each_block_in_row_order_then_the_blocks_in_o
     assert rr == expected
 
 
-@pytest.mark.parametrize("cycle", ["gauss_seidel", "l1_jacobi"])
+@pytest.mark.parametrize("cycle", ["gauss_seidel", "l1_jacobi", "block_gauss_seidel"])
 def test_vcycle_is_symmetric_positive_definite(system, cycle):
     """The V-cycle B preconditions CG only if it is SPD: y . B x = x . B y (to rounding) and
-    x . B x > 0, for the Gauss-Seidel and the l1-Jacobi smoother, on a hierarchy of several
-    levels."""
-    from mps.ppe.amg_cycle import _amg_work, _jacobi_vcycle, _l1_inverses, _vcycle
+    x . B x > 0, for the Gauss-Seidel, the l1-Jacobi and the two-colour block Gauss-Seidel
+    smoother, on a hierarchy of several levels."""
+    from mps.ppe.amg_cycle import _amg_work, _block_vcycle, _chunks, _jacobi_vcycle, _l1_inverses, _vcycle
     from mps.ppe.amg_setup import SA_OMEGA, SA_THETA, build_hierarchy
     from mps.ppe.formats import split_arrays
     from mps.ppe.parallel import partial_sums
@@ -331,6 +331,9 @@ def test_vcycle_is_symmetric_positive_definite(system, cycle):
         z = np.zeros(sysm.m)
         if cycle == "gauss_seidel":
             rz = _vcycle(h, fine, work, r, z)
+        elif cycle == "block_gauss_seidel":
+            a0 = h.levels[0]
+            rz = _block_vcycle(h, fine, work, *_chunks(a0.ptr, a0.col, sysm.m), r, z, partial_sums(sysm.m))
         else:
             rz = _jacobi_vcycle(h, fine, work, l1inv, r, z, partial_sums(sysm.m))
         assert rz == pytest.approx(float(r @ z), rel=1e-12)
@@ -356,7 +359,7 @@ from mps.ppe import SOLVERS
 from mps.ppe.parallel import REDUCTION_BLOCK
 sysm = _lattice_system()
 assert sysm.m > 3 * REDUCTION_BLOCK, sysm.m
-for name in ("cg", "mic_cg", "sa_cg", "sa_cg_jacobi"):
+for name in ("cg", "mic_cg", "sa_cg", "sa_cg_jacobi", "sa_cg_block"):
     out = []
     for threads in (1, 2):
         numba.set_num_threads(threads)
@@ -376,3 +379,70 @@ print("same")
     proc = subprocess.run([sys.executable, "-c", code], cwd=REPO, env=env, capture_output=True, text=True,
                           timeout=600)
     assert proc.returncode == 0 and proc.stdout.strip() == "same", proc.stderr
+
+
+def test_block_gauss_seidel_is_gauss_seidel_in_the_two_colour_order():
+    """The two-colour block sweeps (mps.ppe.amg_cycle) equal serial Gauss-Seidel in the row
+    order pi = (even chunks, odd chunks), forward from zero and backward (reverse of pi) from
+    the result, and the restriction after the forward sweep gathers r = f - A x, on a system
+    of several chunks; a chunk is at least CHUNK_BANDWIDTHS bandwidths and a row couples to
+    its chunk and the two beside it only, crossing rows flagged."""
+    from mps.ppe.amg_cycle import (
+        CHUNK_BANDWIDTHS,
+        _amg_work,
+        _block_gs_backward_dot,
+        _block_gs_forward_zero,
+        _block_restrict_gather,
+        _chunks,
+    )
+    from mps.ppe.amg_setup import SA_OMEGA, SA_THETA, build_hierarchy
+    from mps.ppe.formats import split_arrays
+    from mps.ppe.parallel import REDUCTION_BLOCK, partial_sums
+
+    sysm = _lattice_system(n_side=80)
+    h, _ = build_hierarchy(*split_arrays(sysm), SA_THETA, SA_OMEGA, 8, 12)
+    fine, work = _amg_work(h.levels)
+    a0, t0 = h.levels[0], h.transfers[0]
+    m = sysm.m
+    bounds, crossing = _chunks(a0.ptr, a0.col, m)
+    a = sysm.to_scipy().tocsr()
+    coo = a.tocoo()
+    off = coo.row != coo.col
+    bandwidth = int(np.max(np.abs(coo.row[off] - coo.col[off])))
+    size = max(REDUCTION_BLOCK, CHUNK_BANDWIDTHS * (bandwidth + 1))
+    assert bounds[0] == 0 and bounds[-1] == m and len(bounds) - 1 == -(-m // size) >= 4
+    chunk = np.searchsorted(bounds, np.arange(m), side="right") - 1
+    assert np.all(np.abs(chunk[coo.row] - chunk[coo.col]) <= 1)  # a row couples to the chunks beside it only
+    across = np.zeros(m, dtype=bool)
+    np.logical_or.at(across, coo.row, chunk[coo.row] != chunk[coo.col])
+    assert np.array_equal(crossing.astype(bool), across) and 0 < across.mean() < 0.5
+    order = np.concatenate([np.arange(bounds[k], bounds[k + 1]) for k in [*range(0, len(bounds) - 1, 2),
+                                                                           *range(1, len(bounds) - 1, 2)]])
+    diag = a.diagonal()
+    f = np.random.default_rng(3).standard_normal(m)
+
+    def serial_sweep(x, rows):
+        for i in rows:
+            lo, hi = a.indptr[i], a.indptr[i + 1]
+            cols, vals = a.indices[lo:hi], a.data[lo:hi]
+            keep = cols != i
+            x[i] = (f[i] - vals[keep] @ x[cols[keep]]) / diag[i]
+        return x
+
+    def close(x, expected):
+        np.testing.assert_allclose(x, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+
+    halves = (fine.lcol, fine.lval, fine.ucol, fine.uval, fine.ptr, fine.mid, fine.col, fine.val)
+    x = np.full(m, np.nan)
+    _block_gs_forward_zero(*halves, a0.dinv, f, x, bounds, crossing)
+    expected = serial_sweep(np.zeros(m), order)
+    close(x, expected)
+    fc = np.empty(h.levels[1].diag.shape[0])
+    _block_restrict_gather(*halves, fine.diag, f, x, crossing, t0.rptr, t0.rrow, t0.rval, work[0].res, fc)
+    close(work[0].res, f - a @ x)
+    rows = np.repeat(np.arange(len(fc)), np.diff(t0.rptr))
+    close(fc, np.bincount(rows, weights=t0.rval * (f - a @ x)[t0.rrow], minlength=len(fc)))
+    fx = _block_gs_backward_dot(*halves, a0.dinv, f, x, bounds, partial_sums(m))
+    expected = serial_sweep(expected, order[::-1])
+    close(x, expected)
+    assert fx == pytest.approx(float(f @ x), rel=1e-12)

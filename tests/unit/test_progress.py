@@ -40,3 +40,12 @@ def test_terminal_gets_a_bar_with_simulated_time_rate_and_eta():
     assert "t = 0.050/0.050 s" in last and f"step {sim.state.step}" in last and "steps/s" in last
     assert "<" in last  # elapsed<remaining (ETA)
     assert "[mps] dam_break: t = " not in text  # no plain lines on a terminal
+
+
+def test_a_t_end_of_many_decimals_is_reached():
+    """A t_end that is no whole number of nanoseconds (it rounds up to the next one) still ends
+    the run at t_end, not at the gauge time before it."""
+    t_end = 0.0473456789012
+    sim = _run(None, [f"t_end={t_end}", "gauges.interval_s=0.01"])
+    assert abs(sim.state.time - t_end) < 1e-9
+    assert round(t_end, 9) > t_end  # the case the rounding has to cover

@@ -142,7 +142,7 @@ def test_cell_ordered_landslide_rows_fit_the_ell_halves():
     assert ordered >= 0.95 and ordered > by_index + 0.1, (by_index, ordered)
 
 
-@pytest.mark.parametrize("smoother", ["gauss_seidel", "l1_jacobi"])
+@pytest.mark.parametrize("smoother", ["gauss_seidel", "l1_jacobi", "block_gauss_seidel"])
 def test_reused_hierarchy_meets_rtol_and_reset_rebuilds(moving, smoother):
     s, prm, st = moving
     assert isinstance(st.solve, SACGSolver)
@@ -181,6 +181,7 @@ def test_make_solver_gives_each_amg_method_its_smoother():
     assert make_solver("sa_cg", 10).smoother == 0  # Gauss-Seidel, the default
     jacobi = make_solver("sa_cg_jacobi", 10, amg_reuse_steps=3, amg_refresh=False)
     assert isinstance(jacobi, SACGSolver) and jacobi.smoother == 1 and jacobi.reuse == 3 and not jacobi.refresh
+    assert make_solver("sa_cg_block", 10).smoother == 2  # two-colour block Gauss-Seidel
     with pytest.raises(ValueError, match="smoother = 'chebyshev': must be one of"):
         SACGSolver(10, smoother="chebyshev")
 

@@ -47,6 +47,17 @@ def test_single_scene_drops_solid_and_adds_the_column(landslide, flat):
     assert scene["d0"] == D0 and scene["layout"] == landslide["layout"]
 
 
+def test_single_scenes_keep_the_multiphase_scheme():
+    """The single-phase variants run the multiphase scene's scheme and its options, so one key
+    (multiphase.set: {scheme: ...}) switches the whole main chain."""
+    scene = load_scene("config/scenes/landslide.yaml", [f"d0={D0}", "scheme=enhanced",
+                                                        "scheme_options.gradient_form=cmps"])
+    for variant in ("flat", "bed"):
+        s = single_phase_scene(scene, 0.3, 0.15, variant)
+        assert s["scheme"] == "enhanced" and s["scheme_options"] == scene["scheme_options"]
+        assert s["scheme_options"]["gradient_form"] == "cmps"
+
+
 def test_column_is_lattice_inside_rectangle(flat):
     _, p, src = flat
     col = src == SRC_COLUMN

@@ -19,9 +19,12 @@ edge. At d0 = 0.005 the front converges: seeds 1-5 give 0.975 / 1.007 / 1.060 / 
 (median 1.013), and with a solver differing at tolerance level 0.997 / 1.013 / 0.979 / 0.987 /
 0.992; over these ten runs the mean is 1.006 and the standard deviation 0.026, so the median
 of three (standard error ~0.017) lies ~2.5 standard errors inside the band. With the solver's
-fixed-block sums (a last-bit change) seeds 1-3 give 0.980 / 1.041 / 1.023 (median 1.023). The crests stay low
-at both resolutions (2 m gauge 19.4-21.2 mm at d0 = 0.005 against 24.1 mm in the Boussinesq
-reference); that is documented, not asserted (docs/notes/long_wave.md §5).
+fixed-block sums (a last-bit change) seeds 1-3 give 0.980 / 1.041 / 1.023 (median 1.023). These
+ten runs were made in a 4 m tank to t = 2.4 s; the scene's 3 m tank to 2.1 s changes nothing the
+gauges see before its wall's reflection comes back, and there seeds 1-3 give 1.027 / 1.036 /
+1.010 (median 1.027, a = 22.8 mm). The crests stay low at both resolutions (2 m gauge
+19.4-21.2 mm at d0 = 0.005 against 24.1 mm in the Boussinesq reference); that is documented,
+not asserted (docs/notes/long_wave.md §5).
 
 Measurement rule (stated once): each gauge record eta(t) (every 0.01 s) is smoothed by a 0.09 s
 running mean to remove the d0-scale jitter of surface particles.
@@ -114,7 +117,7 @@ def _run_seed(seed: int) -> dict:
 
 @pytest.fixture(scope="module")
 def long_waves():
-    """The runs of SEEDS at d0 = D0, one after the other in this process (~4.5-5.5 min a run on
+    """The runs of SEEDS at d0 = D0, one after the other in this process (~3-3.5 min a run on
     one thread). A test process holds one core: ``make test`` runs one pytest worker per core,
     so a run started beside this one would take the other worker's core."""
     return [_run_seed(seed) for seed in SEEDS]
