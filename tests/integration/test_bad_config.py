@@ -79,3 +79,23 @@ def test_bad_pipeline_config_stops_before_any_job(workflow_copy, name, change, p
     for part in parts:
         assert part in lines[0], f"{part!r} not in {lines[0]!r}"
     assert not (workflow_copy / "results").exists()
+
+
+def test_every_engine_scheme_is_a_study_and_convergence_scheme(workflow_copy):
+    """The studies' and convergence's scheme lists take every scheme of mps.schemes (the
+    config schema and the run jobs' wildcard): `enhanced` plans its own runs."""
+    from mps.schemes import SCHEMES
+
+    names = sorted(SCHEMES)
+    assert "enhanced" in names
+    path = workflow_copy / "config" / "schemes.yaml"
+    path.write_text(yaml.safe_dump({"convergence": {"schemes": names},
+                                    "stability": {"schemes": names}}))
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    res = subprocess.run([SNAKEMAKE, "-n", "convergence", "stability", "--configfile", "config/schemes.yaml"],
+                         cwd=workflow_copy, env=env, capture_output=True, text=True, timeout=120)
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, out
+    for name in names:
+        assert f"results/speed_accuracy/landslide/{name}/d0_0.01_rtol_1e-08" in out, name
+        assert f"results/stability/hydrostatic/{name}/" in out, name

@@ -15,6 +15,7 @@ sys.path.insert(0, str(Path(workflow.basedir, "workflow", "lib")))
 sys.path.insert(0, workflow.basedir)
 from fingerprint import fingerprint  # noqa: E402  (workflow/lib/fingerprint.py)
 from mps.scene import SceneError, load_scene  # noqa: E402
+from mps.schemes import SCHEMES as ENGINE_SCHEMES  # noqa: E402
 
 # Jobs run with the interpreter that runs snakemake (the project .venv) and import the mps
 # package of this checkout (also when the checkout is a temporary copy, as in the tests).
@@ -98,7 +99,7 @@ COMPARE_CODE = fingerprint(
 # mps/studies.py, so an edit to it reruns only the tables and charts.
 STUDY_ENGINE_CODE = ENGINE_CODE  # mps/studies.py is not engine code (OWN_MODULES)
 STUDIES_CODE = fingerprint(PACKAGE, modules("__init__", "store", "analysis", "studies"))
-SCHEMES = ("paper", "stabilized")  # mps.schemes
+SCHEMES = tuple(ENGINE_SCHEMES)  # the study runs take every scheme of mps.schemes
 NUMBER = r"[0-9.]+(e[-+]?[0-9]+)?"  # a number as study_number writes it into a path
 
 

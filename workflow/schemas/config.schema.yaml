@@ -11,7 +11,7 @@ $defs:
     description: dotted scene keys -> values, passed to the scene as `--set key=value`
     type: object
     propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*(\\.[A-Za-z0-9_]+)*$"}
-  scheme: {enum: [paper, stabilized]}
+  scheme: {enum: [paper, stabilized, enhanced]} # mps.schemes.SCHEMES
   run:
     description: the scene of a study case and its dotted overrides (the params of its run jobs)
     type: object
