@@ -388,9 +388,9 @@ def _jacobi_vcycle(hierarchy, fine, work, l1inv, r, z, part):
 
 # ------------------------------------------------------------------- two-colour block Gauss-Seidel
 #
-# The finest level's rows are cut into consecutive chunks of at least ``bandwidth + 1`` rows
-# (and at least REDUCTION_BLOCK), so a row couples only to rows of its own chunk and of the two
-# chunks beside it. Sweeping the even chunks first and then the odd ones is Gauss-Seidel in the
+# The finest level's rows are cut into consecutive chunks of at least CHUNK_BANDWIDTHS
+# bandwidths (and at least REDUCTION_BLOCK rows), so a row couples only to rows of its own
+# chunk and of the two chunks beside it. Sweeping the even chunks first and then the odd ones is Gauss-Seidel in the
 # row order pi = (even chunks, odd chunks), each chunk in row order: chunks of one colour do not
 # couple, so they are swept in parallel and the result is that of the serial sweep in pi,
 # whatever thread takes whatever chunk. The backward sweep in the reverse of pi is its adjoint,
