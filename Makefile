@@ -18,8 +18,11 @@ run: $(STAMP)
 
 # two single-thread workers, one per core (pytest-xdist); --dist loadfile keeps a test file on one
 # worker, so a module fixture (the pipeline's DAG run, the long-wave ensemble) runs once; files go
-# out longest first (tests/conftest.py SLOW_FILES_FIRST), not by their number of tests
+# out longest first (tests/conftest.py SLOW_FILES_FIRST), not by their number of tests. The
+# engine is compiled into the numba cache first (tests/warm_numba.py, ~1 min on a clean checkout,
+# seconds after): the pipeline tests' copies of the checkout then start warm
 test: $(STAMP)
+	NUMBA_NUM_THREADS=1 $(BIN)/python -m tests.warm_numba
 	NUMBA_NUM_THREADS=1 $(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder
 
 bench: $(STAMP)

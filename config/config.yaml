@@ -51,6 +51,7 @@ compare: # at the two gauges of the multiphase scene (paper Fig. 5: travel time 
 threads:
   multiphase: 2
   single: 1
+  ensemble: 1 # a member's multiphase run: with -c2 two members run side by side
 
 # target speed_accuracy (docs/studies.md): wall time against error, one cached run per point
 # (scheme, d0, rtol). A case's points are the product of its grid plus `points`; its `run`

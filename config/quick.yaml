@@ -41,8 +41,10 @@ animations:
 sensitivity:
   plot:
     t_range_s: [0.0, 2.8]
+# the members at the middle convergence point (ensemble.set over multiphase.set)
 ensemble:
   members: 3
+  set: {d0: 0.03}
   plot:
     t_range_s: [0.0, 2.8]
 convergence:

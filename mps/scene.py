@@ -31,9 +31,10 @@ from mps.schemes import SCHEMES, resolve_scheme
 from mps.solver_names import SOLVER_METHODS
 
 
-class _Loader(yaml.SafeLoader):
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     """YAML 1.1 as PyYAML reads it, plus the YAML 1.2 floats without a dot (``1e-6``, ``3E4``),
-    which PyYAML reads as strings."""
+    which PyYAML reads as strings. LibYAML's parser where PyYAML has it (the same documents,
+    several times faster: every workflow job and dry run loads the scenes)."""
 
 
 _Loader.add_implicit_resolver(
@@ -47,7 +48,7 @@ def _load_yaml(text: str) -> Any:
 
 def _schema() -> dict:
     text = resources.files("mps").joinpath("schemas/scene.schema.yaml").read_text()
-    return yaml.safe_load(text)
+    return _load_yaml(text)
 
 
 SCHEMA = _schema()

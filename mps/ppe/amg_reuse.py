@@ -33,7 +33,7 @@ from mps.ppe.amg_setup import (
 )
 from mps.ppe.assembly import PPESystem
 from mps.ppe.formats import split_arrays
-from mps.ppe.krylov import SMOOTHERS, _amg_pcg
+from mps.ppe.krylov import AMG_PCG, SMOOTHERS
 
 
 @njit(cache=True)
@@ -481,7 +481,8 @@ class SACGSolver:
                  smoother: str = "gauss_seidel"):
         if smoother not in SMOOTHERS:
             raise ValueError(f"smoother = {smoother!r}: must be one of {SMOOTHERS}")
-        self.smoother = SMOOTHERS.index(smoother)
+        self.smoother = smoother
+        self._amg_pcg = AMG_PCG[smoother]  # the smoother's own jitted loop: only it compiles
         self.n_particles = n_particles
         self.reuse = max(1, int(reuse))
         self.slack = int(slack)
@@ -544,13 +545,13 @@ class SACGSolver:
         if self._row0 is not None and self._age < self.reuse:
             hier = self._kept(system, ptr, mid, col, val, diag)
             self._age += 1
-            it, res = _amg_pcg(hier, system.b, x, rtol, max_iterations, self.smoother)
+            it, res = self._amg_pcg(hier, system.b, x, rtol, max_iterations)
             if res <= rtol * (1.0 + 1e-9):
                 if it > self._fresh_iterations + self.slack:  # aged: the next solve builds afresh
                     self._row0 = None
                 return x, int(it), float(res)
             x[:] = x0  # did not converge with the old hierarchy: start over with a new one
         h = self._build(system, ptr, mid, col, val, diag)
-        it, res = _amg_pcg(h, system.b, x, rtol, max_iterations, self.smoother)
+        it, res = self._amg_pcg(h, system.b, x, rtol, max_iterations)
         self._fresh_iterations = int(it)
         return x, int(it), float(res)

@@ -41,9 +41,6 @@ from mps.ppe.parallel import (
     spmv_dot_halves,
 )
 
-# the V-cycle's smoother, by index (``_amg_pcg``)
-SMOOTHERS = ("gauss_seidel", "l1_jacobi", "block_gauss_seidel")
-
 
 def _is(numba_type, cls) -> bool:
     """Whether a numba type is that of the NamedTuple class ``cls``."""
@@ -172,17 +169,35 @@ def _ic_pcg(ptr, mid, col, val, diag, b, x, rtol, maxiter, precondition, tau):
 
 
 @njit(cache=True)
-def _amg_pcg(hierarchy, b, x, rtol, maxiter, smoother):
-    """``_pcg`` preconditioned by an AMG V-cycle of a :class:`mps.ppe.amg_setup.Hierarchy`, the
-    finest level in ELL halves for both the V-cycle's sweeps and the CG's products. ``smoother``
-    indexes ``SMOOTHERS``: 0 Gauss-Seidel (``_vcycle``), 1 l1-Jacobi (``_jacobi_vcycle``), 2
-    two-colour block Gauss-Seidel on the finest level (``_block_vcycle``)."""
+def _amg_pcg_gauss_seidel(hierarchy, b, x, rtol, maxiter):
+    """``_pcg`` preconditioned by an AMG V-cycle of a :class:`mps.ppe.amg_setup.Hierarchy` with
+    serial Gauss-Seidel sweeps (``_vcycle``), the finest level in ELL halves for both the
+    V-cycle's sweeps and the CG's products."""
     fine, work = _amg_work(hierarchy.levels)
     a0 = hierarchy.levels[0]
-    if smoother == 2:
-        pre = BlockVCycle(hierarchy, fine, work, *_chunks(a0.ptr, a0.col, a0.diag.shape[0]))
-        return _pcg(fine, pre, a0.ptr, a0.col, a0.val, a0.diag, b, x, rtol, maxiter)
-    if smoother == 1:
-        pre = JacobiVCycle(hierarchy, fine, work, _l1_inverses(hierarchy.levels))
-        return _pcg(fine, pre, a0.ptr, a0.col, a0.val, a0.diag, b, x, rtol, maxiter)
     return _pcg(fine, VCycle(hierarchy, fine, work), a0.ptr, a0.col, a0.val, a0.diag, b, x, rtol, maxiter)
+
+
+@njit(cache=True)
+def _amg_pcg_l1_jacobi(hierarchy, b, x, rtol, maxiter):
+    """``_amg_pcg_gauss_seidel`` with l1-Jacobi sweeps (``_jacobi_vcycle``)."""
+    fine, work = _amg_work(hierarchy.levels)
+    a0 = hierarchy.levels[0]
+    pre = JacobiVCycle(hierarchy, fine, work, _l1_inverses(hierarchy.levels))
+    return _pcg(fine, pre, a0.ptr, a0.col, a0.val, a0.diag, b, x, rtol, maxiter)
+
+
+@njit(cache=True)
+def _amg_pcg_block_gauss_seidel(hierarchy, b, x, rtol, maxiter):
+    """``_amg_pcg_gauss_seidel`` with two-colour block Gauss-Seidel on the finest level
+    (``_block_vcycle``)."""
+    fine, work = _amg_work(hierarchy.levels)
+    a0 = hierarchy.levels[0]
+    pre = BlockVCycle(hierarchy, fine, work, *_chunks(a0.ptr, a0.col, a0.diag.shape[0]))
+    return _pcg(fine, pre, a0.ptr, a0.col, a0.val, a0.diag, b, x, rtol, maxiter)
+
+
+# the V-cycle's smoothers, each its own jitted loop: a run compiles only the one it names
+AMG_PCG = {"gauss_seidel": _amg_pcg_gauss_seidel, "l1_jacobi": _amg_pcg_l1_jacobi,
+           "block_gauss_seidel": _amg_pcg_block_gauss_seidel}
+SMOOTHERS = tuple(AMG_PCG)

@@ -16,7 +16,7 @@ from mps.ppe.amg_reuse import SA_REUSE, SACGSolver
 from mps.ppe.amg_setup import SA_MAX_COARSE, SA_OMEGA, SA_THETA, build_hierarchy, keep_freed_heap
 from mps.ppe.assembly import PPESystem
 from mps.ppe.formats import split_arrays
-from mps.ppe.krylov import SMOOTHERS, _amg_pcg, _ic_pcg
+from mps.ppe.krylov import AMG_PCG, _ic_pcg
 from mps.ppe.reference import solve_amg_cg, solve_scipy_cg
 
 
@@ -50,14 +50,14 @@ def solve_sa_cg(system: PPESystem, x0: np.ndarray, rtol: float, max_iterations: 
     """CG preconditioned by a smoothed-aggregation AMG V(1,1)-cycle with Gauss-Seidel
     smoothing (or ``smoother`` = "l1_jacobi"), all in numba; the hierarchy is rebuilt every
     call (the matrix changes every step). See :func:`mps.ppe.amg_setup.build_hierarchy`,
-    :func:`mps.ppe.amg_cycle._vcycle`, :func:`mps.ppe.krylov._amg_pcg`."""
+    :func:`mps.ppe.amg_cycle._vcycle`, :data:`mps.ppe.krylov.AMG_PCG`."""
     keep_freed_heap()
     x = np.array(x0, dtype=np.float64, copy=True)
     if system.m == 0:
         return x, 0, 0.0
     ptr, mid, col, val, diag = split_arrays(system)
     h, _aggregates = build_hierarchy(ptr, mid, col, val, diag, theta, omega, max_coarse, 12)
-    it, res = _amg_pcg(h, system.b, x, rtol, max_iterations, SMOOTHERS.index(smoother))
+    it, res = AMG_PCG[smoother](h, system.b, x, rtol, max_iterations)
     return x, int(it), float(res)
 
 

@@ -99,3 +99,30 @@ def test_every_engine_scheme_is_a_study_and_convergence_scheme(workflow_copy):
     for name in names:
         assert f"results/speed_accuracy/landslide/{name}/d0_0.01_rtol_1e-08" in out, name
         assert f"results/stability/hydrostatic/{name}/" in out, name
+
+
+def _threads_of(out: str, rule: str) -> list[int]:
+    """The threads of every job of ``rule`` in a `snakemake -n` listing (1 where none is printed)."""
+    threads = []
+    for block in out.split("\nrule ")[1:]:
+        name, body = block.split(":", 1)
+        if name == rule:
+            body = body.split("\n\n", 1)[0]
+            found = [ln.split(":", 1)[1] for ln in body.splitlines() if ln.strip().startswith("threads:")]
+            threads.append(int(found[0]) if found else 1)
+    return threads
+
+
+@pytest.mark.parametrize(("threads", "expected"), [({}, 1), ({"threads": {"ensemble": 2}}, 2)])
+def test_ensemble_members_run_with_threads_ensemble(workflow_copy, threads, expected):
+    """A member's multiphase run takes threads.ensemble (default 1: two members side by side at
+    -c2), not threads.multiphase (2); its single-phase runs keep threads.single."""
+    path = workflow_copy / "config" / "threads.yaml"
+    path.write_text(yaml.safe_dump(threads))
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    res = subprocess.run([SNAKEMAKE, "-n", "-c2", "ensemble", "--configfile", "config/threads.yaml"],
+                         cwd=workflow_copy, env=env, capture_output=True, text=True, timeout=120)
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, out
+    assert _threads_of(out, "ensemble_run_multiphase") == [expected] * 8
+    assert _threads_of(out, "ensemble_run_single") == [1] * 16

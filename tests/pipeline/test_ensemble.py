@@ -2,8 +2,8 @@
 
 The repository is copied to a temporary directory as in test_pipeline.py and
 `snakemake -c1 ensemble convergence --configfile config/quick.yaml` is run there (one core: a
-test worker holds one): three members of the quick main chain (d0 = 0.025 m) and the quick
-landslide at d0 = 0.04, 0.03, 0.025 m.
+test worker holds one): three members of the quick main chain at d0 = 0.03 m (the quick
+ensemble.set) and the quick landslide at d0 = 0.04, 0.03, 0.025 m.
 """
 
 from __future__ import annotations
@@ -51,7 +51,8 @@ def test_members_are_perturbed_runs_of_the_main_chain(built):
             assert is_complete(store), store
             scene = json.loads(root_attrs(store)["scene"])
             assert scene["start"] == {"jitter_d0": 1.0e-3, "seed": k}, store
-            assert scene["d0"] == 0.025 and scene["t_end"] == 2.8  # the quick multiphase.set is kept
+            # ensemble.set over the quick multiphase.set: its d0, multiphase.set's t_end
+            assert scene["d0"] == 0.03 and scene["t_end"] == 2.8
         assert is_complete(member / "extract/extract.zarr")
         etas.append(open_group(member / "multiphase/run/run.zarr", "gauges").eta.values)
     # the spread is real: a perturbation of 1e-3 d0 changes the gauge records
@@ -105,9 +106,9 @@ def test_convergence_table_per_scheme_and_statistic(built):
             continue
         assert r["classification"] in ("monotone convergence", "oscillatory", "divergent", "undetermined")
         assert r["statement"]
-        # the ensemble (paper, d0 = 0.025) is at the finest point: its band is reported, its
+        # the ensemble (paper, d0 = 0.03) is at the middle point: its band is reported, its
         # spread is set against both changes
-        assert r["ensemble_d0_m"] == "0.025"
+        assert r["ensemble_d0_m"] == "0.03"
         assert float(r["ensemble_q10"]) <= float(r["ensemble_median"]) <= float(r["ensemble_q90"])
         assert len(r["resolved"].split(";")) == 2
         if r["classification"] == "monotone convergence" and r["p"]:

@@ -178,10 +178,11 @@ def test_reused_hierarchy_meets_rtol_and_reset_rebuilds(moving, smoother):
 def test_make_solver_gives_each_amg_method_its_smoother():
     from mps.ppe import make_solver
 
-    assert make_solver("sa_cg", 10).smoother == 0  # Gauss-Seidel, the default
+    assert make_solver("sa_cg", 10).smoother == "gauss_seidel"  # the default
     jacobi = make_solver("sa_cg_jacobi", 10, amg_reuse_steps=3, amg_refresh=False)
-    assert isinstance(jacobi, SACGSolver) and jacobi.smoother == 1 and jacobi.reuse == 3 and not jacobi.refresh
-    assert make_solver("sa_cg_block", 10).smoother == 2  # two-colour block Gauss-Seidel
+    assert isinstance(jacobi, SACGSolver) and jacobi.smoother == "l1_jacobi"
+    assert jacobi.reuse == 3 and not jacobi.refresh
+    assert make_solver("sa_cg_block", 10).smoother == "block_gauss_seidel"
     with pytest.raises(ValueError, match="smoother = 'chebyshev': must be one of"):
         SACGSolver(10, smoother="chebyshev")
 

@@ -12,19 +12,15 @@ own d0 is 0.01, the paper's), seeds SEEDS = 1-3 (the first three, not chosen by 
 and asserts the median front speed. One run's front time scatters with the surface noise of the
 paper scheme: at the 2 m gauge the record rises early, through ~7-10 mm ahead of the crest, near
 half crest height, so a run can read an early front. At d0 = 0.01 single runs scatter from 0.90
-to 1.52 c and the ensemble median sits at the band's edge (seeds 1-9: 1.049). Every solve
-meets rtol = 1e-8, but the jittered runs amplify tolerance-level differences, so any solver
-change draws new samples, and a median of runs at d0 = 0.01 tips either way across the band's
-edge. At d0 = 0.005 the front converges: seeds 1-5 give 0.975 / 1.007 / 1.060 / 1.013 / 1.033
-(median 1.013), and with a solver differing at tolerance level 0.997 / 1.013 / 0.979 / 0.987 /
-0.992; over these ten runs the mean is 1.006 and the standard deviation 0.026, so the median
-of three (standard error ~0.017) lies ~2.5 standard errors inside the band. With the solver's
-fixed-block sums (a last-bit change) seeds 1-3 give 0.980 / 1.041 / 1.023 (median 1.023). These
-ten runs were made in a 4 m tank to t = 2.4 s; the scene's 3 m tank to 2.1 s changes nothing the
-gauges see before its wall's reflection comes back, and there seeds 1-3 give 1.027 / 1.036 /
-1.010 (median 1.027, a = 22.8 mm). The crests stay low at both resolutions (2 m gauge
-19.4-21.2 mm at d0 = 0.005 against 24.1 mm in the Boussinesq reference); that is documented,
-not asserted (docs/notes/long_wave.md §5).
+to 1.52 c and the median of seeds 1-9 (1.049) sits at the band's edge. At d0 = 0.005 the front
+converges: over ten runs (seeds 1-5, each with two solvers that agree to rtol = 1e-8) the mean
+is 1.006 c and the standard deviation 0.026, so the median of three (standard error ~0.017) lies
+~2.5 standard errors inside the band; seeds 1-3 give 1.027 / 1.036 / 1.010 (median 1.027,
+a = 22.8 mm). Every solve meets rtol = 1e-8, but the jittered runs amplify tolerance-level
+differences, so a solver change draws new samples. The tank (3 m, to t = 2.1 s) is long enough
+that its wall's reflection is back at the 2 m gauge only after the leading hump has passed. The
+crests stay low (2 m gauge 19.4-21.2 mm at d0 = 0.005 against 24.1 mm in the Boussinesq
+reference); that is documented, not asserted (docs/notes/long_wave.md §5).
 
 Measurement rule (stated once): each gauge record eta(t) (every 0.01 s) is smoothed by a 0.09 s
 running mean to remove the d0-scale jitter of surface particles.

@@ -16,6 +16,7 @@ code (a statement, a constant, an import, a new or removed module) changes it.
 from __future__ import annotations
 
 import ast
+import functools
 import hashlib
 import json
 from collections.abc import Iterable
@@ -40,6 +41,14 @@ def strip_docstrings(tree: ast.AST) -> ast.AST:
 
 def code_text(path: Path) -> str:
     """What of one file counts for its fingerprint (module docstring above)."""
+    path = Path(path)
+    stat = path.stat()
+    return _code_text(path.resolve(), stat.st_mtime_ns, stat.st_size)
+
+
+@functools.cache
+def _code_text(path: Path, _mtime_ns: int, _size: int) -> str:
+    """``code_text`` once per file version (the workflow fingerprints overlapping sets of modules)."""
     text = path.read_text(encoding="utf-8")
     if path.suffix == ".py":
         return ast.dump(strip_docstrings(ast.parse(text, filename=str(path))))

@@ -152,6 +152,7 @@ properties:
     properties:
       multiphase: {type: integer, minimum: 1, default: 2}
       single: {type: integer, minimum: 1, default: 1}
+      ensemble: {description: "the ensemble members' multiphase runs (one thread each: two members run side by side with -c2)", type: integer, minimum: 1, default: 1}
   speed_accuracy:
     description: target speed_accuracy (docs/studies.md) - wall time against error per (scheme, d0, rtol)
     type: object
