@@ -27,7 +27,7 @@ speed_accuracy:
     points: []
 stability:
   alpha_dt: [0.2, 0.8]
-  beta: [0.95, 0.99]
+  beta: [0.97] # one row of the map per scheme and case
   cases:
     hydrostatic:
       set: {d0: 0.02, t_end: 0.5, gauges.interval_s: 0.02}

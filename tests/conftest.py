@@ -23,10 +23,10 @@ REFERENCE = REPO / "reference"
 G = 9.81
 
 
-# The longest files first (serial, warm numba cache: the long-wave ensemble, three runs at
-# d0 = 0.005 one after the other in its worker, ~3.5 min each; the pipeline with its targets
-# animations, sensitivity and readings ~6 min, the ensemble target ~3 min, studies ~2.5 min,
-# restart ~60 s, cli ~35 s, two-phase ~30 s; the other files take seconds; the pipeline files
+# The longest files first (serial, warm numba cache: the long-wave runs, two at d0 = 0.005 one
+# after the other in its worker, ~3 min each; the pipeline with its targets animations,
+# sensitivity and readings ~7 min, the ensemble target ~4.5 min, studies ~3 min, restart ~60 s,
+# cli ~35 s, two-phase ~30 s; the other files take seconds; the pipeline files
 # run snakemake with one core, so a worker is one process at a time). `make test`'s
 # two workers (--dist loadfile --no-loadscope-reorder) take files in this order: the long-wave
 # file holds one worker while the other runs the rest, and the short files fill in at the end

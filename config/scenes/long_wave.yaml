@@ -21,7 +21,7 @@ fluid:
     below_level: {level_m: 0.2}
 # The still water does not start on the lattice: a lattice start lets the column's push run ahead
 # as a lattice mode carrying real water (front 1.23 c); every fluid particle is moved once by a
-# seeded uniform +-0.1 d0 (docs/notes/long_wave.md). The test runs seeds 1-3 at
+# seeded uniform +-0.1 d0 (docs/notes/long_wave.md). The test runs seeds 1-2 at
 # d0 = 0.005, where the front converges (at this d0 = 0.01 the median front is ~1.04-1.05 c).
 start: {jitter_d0: 0.1, seed: 1}
 solver: {method: sa_cg}

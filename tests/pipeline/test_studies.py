@@ -121,7 +121,7 @@ def test_adding_a_point_reruns_only_that_point_and_its_chart(studies):
 
 @pytest.mark.parametrize(("change", "expected"), [
     (lambda c: c["stability"].update(alpha_dt=[0.2, 0.4, 0.8]),
-     {"stability_run": 2 * 2 * 2, "stability_summary": 1}),  # the new column: 2 betas x 2 schemes x 2 cases
+     {"stability_run": 1 * 2 * 2, "stability_summary": 1}),  # the new column: 1 beta x 2 schemes x 2 cases
     (lambda c: c["speed_accuracy"].update(plot={"dpi": 90}),
      {"speed_accuracy_dam_break": 1, "speed_accuracy_landslide": 1}),
     (lambda c: c["stability"].setdefault("hydrostatic", {}).update(measure_last_s=0.15), {"stability_summary": 1}),
@@ -157,7 +157,8 @@ def test_a_run_stopped_by_an_engine_watch_is_a_row(studies):
 
     original = edit_quick_config(studies, tight)
     try:
-        n = len(_merged_config(studies)["stability"]["alpha_dt"]) * 2 * 2
+        cfg = _merged_config(studies)["stability"]
+        n = len(cfg["alpha_dt"]) * len(cfg["beta"]) * len(cfg["schemes"])  # the dam break's runs
         assert dry_jobs(studies, "stability") == {"stability_run": n, "stability_summary": 1}
         res = _snakemake(studies, "-c1", "stability")
         assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]

@@ -8,19 +8,20 @@ level the particles' volume gives (gauges.rule: volume, mps.probes); on the latt
 the top-edge rule the front runs at 1.23 c (docs/notes/long_wave.md §3).
 
 Resolution and ensemble: the test runs the scene at d0 = D0 = 0.005 m (h / d0 = 40; the scene's
-own d0 is 0.01, the paper's), seeds SEEDS = 1-3 (the first three, not chosen by their results),
-and asserts the median front speed. One run's front time scatters with the surface noise of the
+own d0 is 0.01, the paper's), seeds SEEDS = 1-2 (the first two, not chosen by their results),
+and asserts the mean front speed. One run's front time scatters with the surface noise of the
 paper scheme: at the 2 m gauge the record rises early, through ~7-10 mm ahead of the crest, near
 half crest height, so a run can read an early front. At d0 = 0.01 single runs scatter from 0.90
 to 1.52 c and the median of seeds 1-9 (1.049) sits at the band's edge. At d0 = 0.005 the front
 converges: over ten runs (seeds 1-5, each with two solvers that agree to rtol = 1e-8) the mean
-is 1.006 c and the standard deviation 0.026, so the median of three (standard error ~0.017) lies
-~2.5 standard errors inside the band; seeds 1-3 give 1.027 / 1.036 / 1.010 (median 1.027,
-a = 22.8 mm). Every solve meets rtol = 1e-8, but the jittered runs amplify tolerance-level
-differences, so a solver change draws new samples. The tank (3 m, to t = 2.1 s) is long enough
-that its wall's reflection is back at the 2 m gauge only after the leading hump has passed. The
-crests stay low (2 m gauge 19.4-21.2 mm at d0 = 0.005 against 24.1 mm in the Boussinesq
-reference); that is documented, not asserted (docs/notes/long_wave.md §5).
+is 1.006 c and the standard deviation 0.026, so the mean of two (standard error 0.018, as small
+as the median of three's ~0.017 at two thirds of the cost) lies ~2.5 standard errors inside the
+band; seeds 1-2 give 1.027 / 1.036 (mean 1.032). Every solve meets rtol = 1e-8, but the jittered
+runs amplify tolerance-level differences, so a solver change draws new samples. The tank (3 m,
+to t = 2.1 s) is long enough that its wall's reflection is back at the 2 m gauge only after the
+leading hump has passed. The crests stay low (2 m gauge 19.4-21.2 mm at d0 = 0.005 against
+24.1 mm in the Boussinesq reference); that is documented, not asserted (docs/notes/long_wave.md
+§5).
 
 Measurement rule (stated once): each gauge record eta(t) (every 0.01 s) is smoothed by a 0.09 s
 running mean to remove the d0-scale jitter of surface particles.
@@ -100,7 +101,7 @@ def test_reference_obeys_the_front_rule_and_not_the_crest_rule():
 
 
 D0 = 0.005
-SEEDS = (1, 2, 3)
+SEEDS = (1, 2)
 
 
 def _run_seed(seed: int) -> dict:
@@ -131,7 +132,7 @@ def test_long_wave_run_conserves_particles(long_waves, seed):
 
 @pytest.mark.slow
 def test_long_wave_celerity_sqrt_g_h_plus_a(long_waves):
-    """Median over the ensemble (d0 = 0.005) of the front speed / sqrt(g (h + a)) within 5% of 1."""
+    """Mean over the seeds (d0 = 0.005) of the front speed / sqrt(g (h + a)) within 5% of 1."""
     fronts, amplitudes = [], []
     for seed, run in zip(SEEDS, long_waves, strict=True):
         eta = run["eta"] - H  # recorded as the level of the surface, still water at z = H
@@ -140,8 +141,8 @@ def test_long_wave_celerity_sqrt_g_h_plus_a(long_waves):
               f"front speed {front:.3f} sqrt(g (h + a)), crest (hump centroid) {crest:.3f}")
         fronts.append(front)
         amplitudes.append(a)
-    front, a = float(np.median(fronts)), float(np.median(amplitudes))
-    print(f"median of {len(SEEDS)}: a = {a * 1e3:.1f} mm, front {front:.3f} sqrt(g (h + a)) "
+    front, a = float(np.mean(fronts)), float(np.mean(amplitudes))
+    print(f"mean of {len(SEEDS)}: a = {a * 1e3:.1f} mm, front {front:.3f} sqrt(g (h + a)) "
           f"(single runs {min(fronts):.3f}-{max(fronts):.3f})")
     assert 0.005 < a < 0.05  # a long wave of the intended size was made
     assert front == pytest.approx(1.0, abs=0.05)

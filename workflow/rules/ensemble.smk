@@ -11,12 +11,12 @@
 use rule run_multiphase as ensemble_run_multiphase with:
     output:
         directory(ENS_MULTI_DIR),
-    threads: config["threads"]["ensemble"]
     log:
         run=f"{ENS_LOGS}/run_multiphase.log",
         failed=directory(f"{ENS_LOGS}/failed/multiphase"),
     wildcard_constraints:
         member="[0-9]+",
+    threads: config["threads"]["ensemble"]
     params:
         name="multiphase",
         section=section("multiphase"),
