@@ -64,7 +64,7 @@ speed_accuracy:
       # T = t sqrt(2 g / L) = 2.5 at t = 0.216 s; snapshot times must not pass t_end
       set: {t_end: 0.25, output.snapshot_times_s: [0.0, 0.1, 0.2]}
     grid:
-      schemes: [paper, stabilized]
+      schemes: [paper, stabilized, enhanced]
       d0: [0.008, 0.006, 0.004, 0.003]
       rtol: [1.0e-8, 1.0e-5]
     points: [] # extra points, e.g. [{scheme: paper, d0: 0.005, rtol: 1.0e-8}]
@@ -78,13 +78,15 @@ speed_accuracy:
       schemes: [paper]
       d0: [0.02, 0.014, 0.01]
       rtol: [1.0e-8]
-    # stabilized at the same three d0. Measured: stabilized fails one of its three points (a
-    # particle leaves the tank), and which one flips with solver-tolerance-level changes (0.01 or
-    # 0.014); a failed point is a row of the table, not a point of the chart (docs/studies.md)
+    # stabilized and enhanced at the same three d0; a failed point (a particle thrown out of the
+    # tank) is a row of the table, not a point of the chart (docs/studies.md)
     points:
       - {scheme: stabilized, d0: 0.02, rtol: 1.0e-8}
       - {scheme: stabilized, d0: 0.014, rtol: 1.0e-8}
       - {scheme: stabilized, d0: 0.01, rtol: 1.0e-8}
+      - {scheme: enhanced, d0: 0.02, rtol: 1.0e-8}
+      - {scheme: enhanced, d0: 0.014, rtol: 1.0e-8}
+      - {scheme: enhanced, d0: 0.01, rtol: 1.0e-8}
     # crests at the gauges of the scene (gauges.x_m)
     reference_scheme: paper # errors relative to this scheme's finest run (smallest d0, then rtol)
     crest: {hump_fraction: 0.5, prominence_fraction: 0.05} # mps.analysis.main_crest
@@ -99,7 +101,7 @@ speed_accuracy:
 stability:
   alpha_dt: [0.025, 0.05, 0.1, 0.2, 0.4, 0.8] # 0.025 and 0.05: the paper scheme's PND noise grows with the step count
   beta: [0.95, 0.97, 0.99]
-  schemes: [paper, stabilized]
+  schemes: [paper, stabilized, enhanced]
   dt_max_s: 0.002
   cases:
     hydrostatic:
@@ -110,6 +112,10 @@ stability:
       scene: config/scenes/dam_break.yaml
       set: {t_end: 0.4} # past the impact on the far wall (t ~ 0.26 s)
       snapshot_interval_s: 0.1 # the scene's snapshots (every 0.1 s) up to t_end
+    landslide: # the main chain's scene, where methods fail (spray thrown out of the tank), at a coarse d0
+      scene: config/scenes/landslide.yaml
+      set: {d0: 0.02}
+      beta: [0.97] # alpha_dt x scheme only: the scene's beta
   hydrostatic: # against the still water level of the scene (its liquid region below_level)
     measure_last_s: 1.0 # pressure noise and false surface over the last second
   dam_break: # RMS of dZ (Martin & Moyce, L = the scene's column width) of the runs that reach T = 2.5

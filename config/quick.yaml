@@ -17,6 +17,7 @@ threads:
 speed_accuracy:
   dam_break:
     grid:
+      schemes: [paper, stabilized]
       d0: [0.01, 0.008]
   landslide:
     run:
@@ -28,11 +29,14 @@ speed_accuracy:
 stability:
   alpha_dt: [0.2, 0.8]
   beta: [0.97] # one row of the map per scheme and case
+  schemes: [paper, stabilized]
   cases:
     hydrostatic:
       set: {d0: 0.02, t_end: 0.5, gauges.interval_s: 0.02}
     dam_break:
       set: {d0: 0.008, t_end: 0.25}
+    landslide: # past the crest at the 1 m gauge
+      set: {d0: 0.04, t_end: 1.0, output.snapshot_times_s: [0.0, 0.5, 1.0]}
   hydrostatic:
     measure_last_s: 0.2
 animations:

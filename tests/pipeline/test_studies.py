@@ -53,8 +53,10 @@ def test_outputs_exist(studies):
     r = studies / "results"
     for f in ["figures/speed_accuracy_dam_break.png", "figures/speed_accuracy_landslide.png",
               "figures/stability_hydrostatic.png", "figures/stability_dam_break.png",
+              "figures/stability_landslide.png",
               "tables/speed_accuracy_dam_break.csv", "tables/speed_accuracy_landslide.csv",
-              "tables/stability_hydrostatic.csv", "tables/stability_dam_break.csv", "tables/stability.md"]:
+              "tables/stability_hydrostatic.csv", "tables/stability_dam_break.csv",
+              "tables/stability_landslide.csv", "tables/stability.md"]:
         assert (r / f).stat().st_size > 0, f
     for log in ["speed_accuracy_dam_break", "speed_accuracy_landslide", "stability_summary"]:
         assert (r / "logs" / f"{log}.log").stat().st_size > 0
@@ -86,10 +88,11 @@ def test_speed_accuracy_table(studies, case):
                 assert math.isfinite(_float(r[f"time_err_{x:g}m_s"]))
 
 
-@pytest.mark.parametrize("case", ["hydrostatic", "dam_break"])
+@pytest.mark.parametrize("case", ["hydrostatic", "dam_break", "landslide"])
 def test_stability_table(studies, case):
     cfg = _merged_config(studies)["stability"]
-    expected = {(s, float(a), float(b)) for s in cfg["schemes"] for a in cfg["alpha_dt"] for b in cfg["beta"]}
+    betas = cfg["cases"][case].get("beta", cfg["beta"])  # a case's own list replaces stability.beta
+    expected = {(s, float(a), float(b)) for s in cfg["schemes"] for a in cfg["alpha_dt"] for b in betas}
     rows = _rows(studies / f"results/tables/stability_{case}.csv")
     assert {(r["scheme"], float(r["alpha_dt"]), float(r["beta"])) for r in rows} == expected
     for r in rows:
@@ -102,8 +105,12 @@ def test_stability_table(studies, case):
             assert _float(r["lost_volume_m2"]) >= 0
             if case == "hydrostatic":
                 assert math.isfinite(_float(r["noise"])) and math.isfinite(_float(r["false_surface"]))
+            if case == "landslide":  # the crest at each gauge of the scene (1 m and 3 m)
+                assert 0.0 < _float(r["crest_1m_m"]) < 0.2 and 0.0 < _float(r["crest_time_1m_s"]) <= 1.0
+                assert "crest_3m_m" in r
     md = (studies / "results/tables/stability.md").read_text()
-    assert md.count("| beta \\ alpha_dt |") == 2 * len(cfg["schemes"])
+    assert md.count("| beta \\ alpha_dt |") == 3 * len(cfg["schemes"])
+    assert "## landslide" in md
 
 
 def test_completed_targets_are_up_to_date(studies):
@@ -121,7 +128,7 @@ def test_adding_a_point_reruns_only_that_point_and_its_chart(studies):
 
 @pytest.mark.parametrize(("change", "expected"), [
     (lambda c: c["stability"].update(alpha_dt=[0.2, 0.4, 0.8]),
-     {"stability_run": 1 * 2 * 2, "stability_summary": 1}),  # the new column: 1 beta x 2 schemes x 2 cases
+     {"stability_run": 1 * 2 * 3, "stability_summary": 1}),  # the new column: 1 beta x 2 schemes x 3 cases
     (lambda c: c["speed_accuracy"].update(plot={"dpi": 90}),
      {"speed_accuracy_dam_break": 1, "speed_accuracy_landslide": 1}),
     (lambda c: c["stability"].setdefault("hydrostatic", {}).update(measure_last_s=0.15), {"stability_summary": 1}),

@@ -237,22 +237,36 @@ def speed_accuracy_outputs():
 
 
 # --- target stability (workflow/rules/stability.smk)
-ST_CASES = ("hydrostatic", "dam_break")
+# the cases the summary knows how to measure, in table order; landslide is optional
+ST_KNOWN_CASES = ("hydrostatic", "dam_break", "landslide")
+ST_CASES = tuple(c for c in ST_KNOWN_CASES if c in config["stability"]["cases"])
 ST_RUN_DIR = "results/stability/{case}/{scheme}/alpha_{alpha}_beta_{beta}"
 
 
-def st_points():
+def st_betas(case):
+    """The case's own beta list where it has one, else stability.beta."""
+    return config["stability"]["cases"][case].get("beta", config["stability"]["beta"])
+
+
+def st_points(case):
     s = config["stability"]
     return [
         {"scheme": scheme, "alpha": study_number(a), "beta": study_number(b)}
         for scheme in s["schemes"]
         for a in s["alpha_dt"]
-        for b in s["beta"]
+        for b in st_betas(case)
     ]
 
 
 def st_run_dirs(case):
-    return [ST_RUN_DIR.format(case=case, **p) for p in st_points()]
+    return [ST_RUN_DIR.format(case=case, **p) for p in st_points(case)]
+
+
+def st_summary_inputs(wildcards):
+    return {
+        **{case: st_run_dirs(case) for case in ST_CASES},
+        "reference": "reference/martin_moyce_1952_n2.csv",
+    }
 
 
 def st_snapshot_times(case):
@@ -286,7 +300,7 @@ def st_sets(wildcards):
 def st_scene(case):
     """The resolved scene of a stability case, at its first point (the points differ in scheme,
     alpha_dt and beta only)."""
-    point = types.SimpleNamespace(case=case, **st_points()[0])
+    point = types.SimpleNamespace(case=case, **st_points(case)[0])
     return resolved_scene(config["stability"]["cases"][case]["scene"], st_sets(point))
 
 

@@ -1,5 +1,6 @@
 # Target stability (docs/studies.md): where each scheme fails. Every alpha_dt x beta x scheme
-# of each case (hydrostatic tank, dam break) is one cached run job with time.dt_max_s raised
+# of each case (hydrostatic tank, dam break, and the landslide where stability.cases has it; a
+# case's own beta list replaces stability.beta) is one cached run job with time.dt_max_s raised
 # to stability.dt_max_s, so that the Courant number of eq. 4 sets dt. The engine's own watches
 # decide a failure (mps.checks); --status records it (status, step, time, cause) and the job
 # succeeds: a failed point is a row of the table, never a failed workflow.
@@ -34,30 +35,24 @@ rule stability_run:
 
 rule stability_summary:
     input:
-        hydrostatic=st_run_dirs("hydrostatic"),
-        dam_break=st_run_dirs("dam_break"),
-        reference="reference/martin_moyce_1952_n2.csv",
+        unpack(st_summary_inputs),
     output:
-        fig_hydrostatic=report(
-            "results/figures/stability_hydrostatic.png",
-            caption="../report/stability_hydrostatic.rst",
-            category="Stability",
-        ),
-        fig_dam_break=report(
-            "results/figures/stability_dam_break.png",
-            caption="../report/stability_dam_break.rst",
-            category="Stability",
-        ),
-        table_hydrostatic=report(
-            "results/tables/stability_hydrostatic.csv",
-            caption="../report/stability_table.rst",
-            category="Stability",
-        ),
-        table_dam_break=report(
-            "results/tables/stability_dam_break.csv",
-            caption="../report/stability_table.rst",
-            category="Stability",
-        ),
+        **{
+            f"fig_{case}": report(
+                f"results/figures/stability_{case}.png",
+                caption=f"../report/stability_{case}.rst",
+                category="Stability",
+            )
+            for case in ST_CASES
+        },
+        **{
+            f"table_{case}": report(
+                f"results/tables/stability_{case}.csv",
+                caption="../report/stability_table.rst",
+                category="Stability",
+            )
+            for case in ST_CASES
+        },
         markdown=report(
             "results/tables/stability.md",
             caption="../report/stability_table.rst",
@@ -69,13 +64,19 @@ rule stability_summary:
         "../envs/mps.yaml"
     params:
         section=section("stability"),
-        points=st_points(),
+        cases=list(ST_CASES),
+        points={case: st_points(case) for case in ST_CASES},
+        betas={case: st_betas(case) for case in ST_CASES},
         # the scene facts the measures need: the hydrostatic tank's still water level, L of
         # the dam break's water column (Martin & Moyce)
         water_top_m=still_water_level(
             st_scene("hydrostatic"), "stability.cases.hydrostatic"
         ),
         column_width_m=column_width(st_scene("dam_break"), "stability.cases.dam_break"),
+        # the landslide's gauges (its crest columns), none without the case
+        landslide_gauges_m=(
+            st_scene("landslide")["gauges"]["x_m"] if "landslide" in ST_CASES else []
+        ),
         code=STUDIES_CODE,
     script:
         "../scripts/stability.py"

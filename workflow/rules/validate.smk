@@ -93,7 +93,7 @@ def _check_config_scenes():
             _resolve(where, run["scene"], sa_sets(w))
     column_width(sa_scene("dam_break"), "speed_accuracy.dam_break.run")
     for case in ST_CASES:
-        for p in st_points():
+        for p in st_points(case):
             w = types.SimpleNamespace(case=case, **p)
             where = f"stability.cases.{case} point scheme={p['scheme']} alpha_dt={p['alpha']} beta={p['beta']}"
             _resolve(where, config["stability"]["cases"][case]["scene"], st_sets(w))

@@ -55,6 +55,7 @@ $defs:
       scene: {type: string, minLength: 1}
       set: {$ref: "#/$defs/overrides", default: {}}
       snapshot_interval_s: {description: "if set, snapshots every this many seconds (output.snapshot_times_s)", type: number, exclusiveMinimum: 0}
+      beta: {description: "this case's surface thresholds (free_surface.beta) in place of stability.beta", type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 1, uniqueItems: true}
   range:
     type: array
     items: {type: number}
@@ -204,6 +205,7 @@ properties:
         properties:
           hydrostatic: {$ref: "#/$defs/stability_case"}
           dam_break: {$ref: "#/$defs/stability_case"}
+          landslide: {$ref: "#/$defs/stability_case"}
       hydrostatic:
         description: measures against the still water level of the scene (its liquid region below_level)
         type: object
@@ -218,6 +220,19 @@ properties:
         default: {}
         properties:
           t_range: {$ref: "#/$defs/range", default: [0.5, 2.5]}
+      landslide:
+        description: crest height and time at each gauge of the scene (mps.analysis.main_crest)
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          crest:
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              hump_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5}
+              prominence_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.05}
       plot: {$ref: "#/$defs/plot"}
   animations:
     description: target animations - one video per run from its frames group (its snapshots if it has none), mps.animation

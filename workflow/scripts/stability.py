@@ -3,7 +3,8 @@
 Outcomes are the engine's own (``--status`` JSON: complete, or failed at step/time with the
 cause of the tripped watch in ``mps.checks``); the measures of completed runs come from
 ``mps.studies`` (hydrostatic_measures; surge_front_error; interior_surface_share of the
-diagnostics). This file only reads, draws, writes.
+diagnostics) and ``mps.analysis`` (main_crest at each gauge of the landslide). This file only
+reads, draws, writes.
 """
 
 import csv
@@ -18,6 +19,7 @@ import numpy as np  # noqa: E402
 from _adapter import start, store_in  # noqa: E402
 from matplotlib.colors import Normalize  # noqa: E402
 
+from mps.analysis import gauge_record, main_crest  # noqa: E402
 from mps.store import open_group, root_attrs  # noqa: E402
 from mps.studies import hydrostatic_measures, interior_surface_share, surge_front_error  # noqa: E402
 
@@ -27,7 +29,15 @@ points = sm.params.points
 NAN = float("nan")
 DT_MAX = cfg["dt_max_s"]
 MEASURE = {"hydrostatic": ("noise", "pressure noise std/mean of the lowest row"),
-           "dam_break": ("rms_dZ", "RMS of dZ vs Martin & Moyce")}
+           "dam_break": ("rms_dZ", "RMS of dZ vs Martin & Moyce"),
+           "landslide": None}
+# the landslide's columns: crest height and time at each gauge of its scene (as the ensemble's)
+GAUGES = [float(x) for x in sm.params.landslide_gauges_m]
+CREST_FIELDS = [f for x in GAUGES for f in (f"crest_{x:g}m_m", f"crest_time_{x:g}m_s")]
+if GAUGES:
+    MEASURE["landslide"] = (f"crest_{GAUGES[0]:g}m_m", f"crest height at the {GAUGES[0]:g} m gauge")
+EXTRA = {"hydrostatic": ["mean_ratio", "noise", "false_surface", "samples"], "dam_break": ["rms_dZ"],
+         "landslide": CREST_FIELDS}
 
 
 def read_point(case, p, run_dir):
@@ -37,10 +47,7 @@ def read_point(case, p, run_dir):
            "cause": status.get("cause", ""), "detail": status.get("detail", ""),
            "wall_time_s": status.get("wall_time_s", NAN),
            "lost_volume_m2": (status.get("excluded") or {}).get("lost_volume_m2", NAN)}
-    if case == "hydrostatic":
-        row.update(mean_ratio=NAN, noise=NAN, false_surface=NAN, samples=0)
-    else:
-        row.update(rms_dZ=NAN)
+    row.update({k: (0 if k == "samples" else NAN) for k in EXTRA[case]})
     row["interior_surface_pct"] = NAN
     if status["status"] != "complete":
         return row
@@ -56,6 +63,12 @@ def read_point(case, p, run_dir):
                                  sm.params.water_top_m, scene["t_end"] - h["measure_last_s"])
         row.update(mean_ratio=m["mean_ratio"], noise=m["noise"], false_surface=m["false_surface"],
                    samples=m["samples"])
+    elif case == "landslide":
+        g = open_group(store, "gauges")
+        c = cfg["landslide"]["crest"]
+        for x in GAUGES:
+            crest = main_crest(*gauge_record(g, x), c["hump_fraction"], c["prominence_fraction"])
+            row.update({f"crest_{x:g}m_m": crest.height_m, f"crest_time_{x:g}m_s": crest.time_s})
     else:
         g = open_group(store, "gauges")
         try:
@@ -74,11 +87,10 @@ def cell(v):
 
 
 tables = {}
-for case in ("hydrostatic", "dam_break"):
-    rows = [read_point(case, p, d) for p, d in zip(points, getattr(sm.input, case), strict=True)]
+for case in sm.params.cases:
+    rows = [read_point(case, p, d) for p, d in zip(points[case], getattr(sm.input, case), strict=True)]
     tables[case] = rows
-    extra = ["mean_ratio", "noise", "false_surface", "samples"] if case == "hydrostatic" else ["rms_dZ"]
-    extra.append("interior_surface_pct")
+    extra = [*EXTRA[case], "interior_surface_pct"]
     fields = ["case", "scheme", "alpha_dt", "beta", "dt_max_s", "status", "step", "time_s", "cause", "detail",
               "wall_time_s", "lost_volume_m2", *extra]
     with open(getattr(sm.output, f"table_{case}"), "w", newline="") as fh:
@@ -90,9 +102,10 @@ for case in ("hydrostatic", "dam_break"):
     print(f"[stability] {case}: {len(rows)} points, {n_fail} failed")
 
 # ----------------------------------------------------------------------------- charts
-alphas, betas, schemes = cfg["alpha_dt"], cfg["beta"], cfg["schemes"]
+alphas, schemes = cfg["alpha_dt"], cfg["schemes"]
 for case, rows in tables.items():
     key, name = MEASURE[case]
+    betas = sm.params.betas[case]
     values = np.array([r[key] for r in rows if r["status"] == "complete"], dtype=float)
     values = values[np.isfinite(values)]
     norm = Normalize(*(values.min(), values.max()) if len(values) else (0.0, 1.0))
@@ -139,6 +152,7 @@ lines = ["# Stability map", "",
          "engine's own watch (mps.checks) as recorded by `--status`.", ""]
 for case, rows in tables.items():
     key, name = MEASURE[case]
+    betas = sm.params.betas[case]
     lines += [f"## {case.replace('_', ' ')}", "",
               f"Cell: `ok <{key}> / <p=0 inside>` ({name}; mean share of the fluid particles flagged free "
               "surface with a full neighbourhood, diagnostics n_interior_surface) or `FAILED t=<s> <cause>`.", ""]
