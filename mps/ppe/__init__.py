@@ -6,6 +6,7 @@
 * :mod:`mps.ppe.parallel`             row-parallel products and fixed-block reductions (thread-count independent)
 * :mod:`mps.ppe.incomplete_cholesky`  MIC(0) / DIC(0) preconditioners
 * :mod:`mps.ppe.amg_setup`            smoothed-aggregation AMG hierarchy (named levels)
+* :mod:`mps.ppe.galerkin`             coarse operators P^T A P and R = P^T, row-parallel (same bits at any thread count)
 * :mod:`mps.ppe.amg_cycle`            the V-cycle and its smoothers (Gauss-Seidel, l1-Jacobi)
 * :mod:`mps.ppe.amg_reuse`            a hierarchy kept across steps and refreshed (``SACGSolver``)
 * :mod:`mps.ppe.reference`            scipy / pyamg solvers for comparison

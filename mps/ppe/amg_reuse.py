@@ -8,7 +8,8 @@ iterations on the next steps against 10-11 with a fresh one. The aggregates are 
 kept aggregates with P smoothed again and A_c recomputed on the current matrix give 10-11, and
 so does smoothing again only the rows whose pattern the Dirichlet set changed and recomputing
 only the coarse rows they reach (~2% of level 1; docs/notes/performance.md §3.1). The kernels below
-do that on every level, for ~1/6 of a build's time.
+do that on every level, for 1/6 (70k dam break, early) to 0.4 (landslide at t = 1 s) of a build's
+time; their Galerkin rows run parallel over rows (:mod:`mps.ppe.galerkin`).
 """
 
 from __future__ import annotations
@@ -24,15 +25,13 @@ from mps.ppe.amg_setup import (
     Hierarchy,
     Level,
     Transfer,
-    _ap_row,
     _dense_cholesky,
-    _rap_row,
-    _transpose_ell,
     build_hierarchy,
     keep_freed_heap,
 )
 from mps.ppe.assembly import PPESystem
 from mps.ppe.formats import split_arrays
+from mps.ppe.galerkin import galerkin_rows, transpose_ell
 from mps.ppe.krylov import AMG_PCG, SMOOTHERS
 
 
@@ -65,7 +64,7 @@ def _with_fine_level(hierarchy, ptr, mid, col, val, diag, row0_of_particle, part
             for t in range(w):
                 pc[r, t] = P0c[r0, t]
                 pv[r, t] = P0v[r0, t]
-    rptr, rrow, rval = _transpose_ell(pc, pv, hierarchy.levels[1].diag.shape[0])
+    rptr, rrow, rval = transpose_ell(pc, pv, hierarchy.levels[1].diag.shape[0])
     return _with_level0(hierarchy, ptr, mid, col, val, diag, Transfer(pc, pv, rptr, rrow, rval))
 
 
@@ -246,69 +245,9 @@ def _touched_coarse(changed, pcol, particle_of_row, row_ref, P0c, particle_of_ro
 
 
 @njit(cache=True)
-def _galerkin_rows(ptr, col, val, diag, pcol, pval, rptr, rrow, rval, rows, nc):
-    """Rows ``rows`` of A_c = R A P (R = P^T in CSR: rptr, rrow, rval; P in ELL form) on the
-    current matrix, as ``_galerkin`` computes them but only where needed: first the rows of AP
-    that those coarse rows read (each once), then row I = sum_{i in R row I} P_iI (AP)_i, both
-    accumulated densely. Returns (gptr, gcol, gval, gdiag): the off-diagonal entries of each
-    row (its pattern in order of first contribution) and its diagonal."""
-    n = diag.shape[0]
-    w = pcol.shape[1]
-    nr = rows.shape[0]
-    needed = np.zeros(n, dtype=np.bool_)  # the fine rows whose AP row those coarse rows read
-    for g in range(nr):
-        for t in range(rptr[rows[g]], rptr[rows[g] + 1]):
-            needed[rrow[t]] = True
-    cap = 0
-    for i in range(n):
-        if needed[i]:
-            cap += min((1 + ptr[i + 1] - ptr[i]) * w, nc)
-    mark = np.full(nc, -1, dtype=np.int32)
-    acc = np.zeros(nc)
-    qptr = np.empty(n + 1, dtype=np.int64)  # AP in CSR by fine row, empty where not needed
-    qcol = np.empty(cap + 1, dtype=np.int32)
-    qval = np.empty(cap)
-    e = 0
-    qptr[0] = 0
-    for i in range(n):
-        if needed[i]:
-            e = _ap_row(i, i, ptr, col, val, diag, pcol, pval, acc, mark, qcol, qval, e)
-        qptr[i + 1] = e
-    mark[:] = -1
-    cap = 0
-    for g in range(nr):
-        m = 0
-        for t in range(rptr[rows[g]], rptr[rows[g] + 1]):
-            i = rrow[t]
-            m += qptr[i + 1] - qptr[i]
-        cap += min(m, nc)
-    tcol = np.empty(nc + 1, dtype=np.int32)
-    gptr = np.empty(nr + 1, dtype=np.int64)
-    gcol = np.empty(max(cap, 1), dtype=np.int32)
-    gval = np.empty(max(cap, 1))
-    gdiag = np.zeros(nr)
-    e = 0
-    gptr[0] = 0
-    for g in range(nr):
-        c = rows[g]
-        m = _rap_row(c, g, rptr, rrow, rval, qptr, qcol, qval, acc, mark, tcol)
-        for v in range(m):
-            cc = tcol[v]
-            if cc == c:
-                gdiag[g] = acc[cc]
-            else:
-                gcol[e] = cc
-                gval[e] = acc[cc]
-                e += 1
-            acc[cc] = 0.0
-        gptr[g + 1] = e
-    return gptr, gcol, gval, gdiag
-
-
-@njit(cache=True)
 def _splice_rows(cptr, cmid, ccol, cval, cdiag, touched, rows, gptr, gcol, gval, gdiag):
     """A_c (split CSR) with its ``rows`` (``touched``) replaced by the recomputed ones
-    (``_galerkin_rows``) and, to stay symmetric, mirrored into the other rows: an untouched
+    (``galerkin_rows``) and, to stay symmetric, mirrored into the other rows: an untouched
     row J keeps its entries in untouched columns and takes a_JI = a_IJ (new) for every touched
     I. An empty coarse function (its aggregate lost every row) gets an identity row, as in
     ``build_hierarchy``. Returns (cptr, cmid, ccol, cval, cdiag) of the spliced matrix."""
@@ -405,12 +344,12 @@ def _refresh_levels(hierarchy, aggregates, ptr, mid, col, val, diag, changed, pa
                                           kept.pval, nc, theta, omega, agg)
         touched = np.empty(nc, dtype=np.bool_)
         rows = _touched_coarse(changed, pcol, por, rref, kept.pcol, pref, rnow, touched)
-        rptr, rrow, rval = _transpose_ell(pcol, pval, nc)
+        rptr, rrow, rval = transpose_ell(pcol, pval, nc)
         aggs[level] = agg
         transfers[level] = Transfer(pcol, pval, rptr, rrow, rval)
         if rows.shape[0] == 0:
             return Hierarchy(levels, transfers, chol), aggs
-        gptr, gcol, gval, gdiag = _galerkin_rows(a.ptr, a.col, a.val, a.diag, pcol, pval, rptr, rrow, rval, rows, nc)
+        gptr, gcol, gval, gdiag = galerkin_rows(a.ptr, a.col, a.val, a.diag, pcol, pval, rptr, rrow, rval, rows, nc)
         cptr, cmid, ccol, cval, cdiag = _splice_rows(ac.ptr, ac.mid, ac.col, ac.val, ac.diag, touched, rows, gptr,
                                                      gcol, gval, gdiag)
         changed = np.empty(nc, dtype=np.bool_)
@@ -430,7 +369,7 @@ def _refresh_hierarchy(hierarchy, aggregates, row_ref, ptr_ref, col_ref, particl
     the Dirichlet set changed since its reference system, level by level with the aggregates
     kept: the changed rows (``_changed_rows``; on a coarse level ``_rows_reaching``) get their
     prolongator rows smoothed again on the current matrix (``_refresh_prolongator``), the
-    coarse rows those reach are recomputed (``_touched_coarse``, ``_galerkin_rows``) and
+    coarse rows those reach are recomputed (``_touched_coarse``, ``galerkin_rows``) and
     spliced in (``_splice_rows``), and so on down to the coarsest level, which is factored
     again (``_refresh_levels``). Returns (hierarchy, aggregates), or None if no row changed."""
     changed = np.empty(diag.shape[0], dtype=np.bool_)

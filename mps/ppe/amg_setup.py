@@ -16,6 +16,8 @@ import numpy as np
 from numba import njit
 from numba.typed import List
 
+from mps.ppe.galerkin import galerkin
+
 
 class Level(NamedTuple):
     """A_l of one level in split CSR (:mod:`mps.ppe.formats`) and its inverse diagonal."""
@@ -31,7 +33,7 @@ class Level(NamedTuple):
 class Transfer(NamedTuple):
     """Prolongator P_l (n_l x n_{l+1}) in ELL form (``pcol``, ``pval``: each row padded with zero
     weights to one width, ``_prolongator``) and restriction R_l = P_l^T in CSR (``rptr``,
-    ``rrow``, ``rval``: ``_transpose_ell``)."""
+    ``rrow``, ``rval``: :func:`mps.ppe.galerkin.transpose_ell`)."""
 
     pcol: np.ndarray
     pval: np.ndarray
@@ -212,158 +214,6 @@ def _prolongator(ptr, col, val, diag, agg, nc, omega):
 
 
 @njit(cache=True)
-def _transpose_ell(pcol, pval, nc):
-    """R = P^T as a CSR of nc rows (rptr, rrow, rval), by counting sort: each row's entries in
-    ascending fine row (then ELL slot), the zero padding of the ELL rows of P included. (Leaving
-    out zero weights would change no sum, but it would change the sparsity pattern of the
-    coarse operator - a padded row with no aggregate contributes explicit zeros to coarse row
-    0 - and with it the entry order of the next level's prolongator, i.e. rounding.)"""
-    n = pcol.shape[0]
-    w = pcol.shape[1]
-    rptr = np.zeros(nc + 1, dtype=np.int64)
-    for i in range(n):
-        for t in range(w):
-            rptr[pcol[i, t] + 1] += 1
-    for c in range(nc):
-        rptr[c + 1] += rptr[c]
-    fill = rptr[:nc].copy()
-    rrow = np.empty(max(n * w, 1), dtype=np.int32)
-    rval = np.empty(max(n * w, 1))
-    for i in range(n):
-        for t in range(w):
-            c = pcol[i, t]
-            rrow[fill[c]] = i
-            rval[fill[c]] = pval[i, t]
-            fill[c] += 1
-    return rptr, rrow, rval
-
-
-@njit(cache=True, inline="always")
-def _ap_row(i, tag, ptr, col, val, diag, pcol, pval, acc, mark, qcol, qval, e):
-    """Row i of AP (A in split CSR with its diagonal apart, P in ELL form) written at
-    ``qcol[e:], qval[e:]``: accumulated in the dense ``acc`` (zero again afterwards), its pattern
-    recorded branch-free in order of first contribution (every contribution writes its column at
-    the next free slot, the count advances only if ``mark`` has not seen it under ``tag``; so
-    ``qcol`` needs one spare slot). Returns the end of the row."""
-    w = pcol.shape[1]
-    s = e
-    d = diag[i]
-    for t in range(w):
-        c = pcol[i, t]
-        acc[c] += d * pval[i, t]
-        qcol[e] = c
-        e += mark[c] != tag
-        mark[c] = tag
-    for k in range(ptr[i], ptr[i + 1]):
-        j = col[k]
-        a = val[k]
-        for t in range(w):
-            c = pcol[j, t]
-            acc[c] += a * pval[j, t]
-            qcol[e] = c
-            e += mark[c] != tag
-            mark[c] = tag
-    for u in range(s, e):
-        c = qcol[u]
-        qval[u] = acc[c]
-        acc[c] = 0.0
-    return e
-
-
-@njit(cache=True, inline="always")
-def _rap_row(c, tag, rptr, rrow, rval, qptr, qcol, qval, acc, mark, tcol):
-    """Row c of R (AP) (R in CSR, AP in CSR by fine row) accumulated in the dense ``acc``, its
-    pattern written branch-free to ``tcol`` as in ``_ap_row`` (``mark`` under ``tag``).
-    Returns the row's entry count; the caller reads ``acc`` and zeroes it."""
-    m = 0
-    for t in range(rptr[c], rptr[c + 1]):
-        i = rrow[t]
-        wt = rval[t]
-        for u in range(qptr[i], qptr[i + 1]):
-            cc = qcol[u]
-            acc[cc] += wt * qval[u]
-            tcol[m] = cc
-            m += mark[cc] != tag
-            mark[cc] = tag
-    return m
-
-
-@njit(cache=True)
-def _galerkin(ptr, col, val, diag, pcol, pval, nc):
-    """Coarse operator A_c = P^T A P in split CSR, P in ELL form: first AP row by row, then
-    A_c row c = sum_{i in P^T row c} P_ic (AP)_i through the transpose of P. Returns (cptr,
-    cmid, ccol, cval, cdiag) and R = P^T (``_transpose_ell``).
-
-    Each row is accumulated in a dense array ``acc`` (zero between rows) and its pattern
-    recorded branch-free: every contribution writes its column at the row's next free slot and
-    advances the count only if the column is new to the row (``mark``), as in the neighbour
-    search. Entries keep the order of their first contribution and every sum its order of
-    terms, so the result is that of a marker/branch form, bit for bit (checked
-    on the recorded 18k / 70k dam-break levels) except that an entry whose every contribution
-    is an exact zero (the zero padding of an empty row of P times a negative a_ij) may be
-    +0.0 where the marker form gives -0.0, which changes no nonzero value; in 0.87-0.91x its time at the
-    finest level (18k: 6.3 against 7.2 ms; 70k: 28.1-28.7 against 30.6-32.0 ms;
-    1 thread, min of 9)."""
-    n = diag.shape[0]
-    w = pcol.shape[1]
-    mark = np.full(nc, -1, dtype=np.int32)
-    acc = np.zeros(nc)  # the current row's sums by column; zero again after each row
-    # AP, an n x nc CSR; a row holds at most (1 + row length of A) * w entries, and never
-    # more than nc; one slot more, as every contribution writes a column before it is counted
-    cap = 0
-    for i in range(n):
-        cap += min((1 + ptr[i + 1] - ptr[i]) * w, nc)
-    qptr = np.empty(n + 1, dtype=np.int64)
-    qcol = np.empty(cap + 1, dtype=np.int32)
-    qval = np.empty(cap)
-    e = 0
-    qptr[0] = 0
-    for i in range(n):
-        e = _ap_row(i, i, ptr, col, val, diag, pcol, pval, acc, mark, qcol, qval, e)
-        qptr[i + 1] = e
-    rptr, rrow, rval = _transpose_ell(pcol, pval, nc)
-    # A_c = R (AP)
-    cap = 0
-    for c in range(nc):
-        m = 0
-        for t in range(rptr[c], rptr[c + 1]):
-            i = rrow[t]
-            m += qptr[i + 1] - qptr[i]
-        cap += min(m, nc)
-    tcol = np.empty(nc + 1, dtype=np.int32)  # one coarse row's pattern (and the spare slot)
-    for c in range(nc):
-        mark[c] = -1
-    cptr = np.empty(nc + 1, dtype=np.int32)
-    cmid = np.empty(nc, dtype=np.int32)
-    ccol = np.empty(cap, dtype=np.int32)
-    cval = np.empty(cap)
-    cdiag = np.zeros(nc)
-    e = 0
-    cptr[0] = 0
-    for c in range(nc):
-        m = _rap_row(c, c, rptr, rrow, rval, qptr, qcol, qval, acc, mark, tcol)
-        for u in range(m):
-            cc = tcol[u]
-            if cc < c:
-                ccol[e] = cc
-                cval[e] = acc[cc]
-                e += 1
-            elif cc == c:
-                cdiag[c] = acc[cc]
-        cmid[c] = e
-        for u in range(m):
-            cc = tcol[u]
-            if cc > c:
-                ccol[e] = cc
-                cval[e] = acc[cc]
-                e += 1
-        for u in range(m):
-            acc[tcol[u]] = 0.0
-        cptr[c + 1] = e
-    return cptr, cmid, ccol[:e], cval[:e], cdiag, rptr, rrow, rval
-
-
-@njit(cache=True)
 def _dense_cholesky(ptr, col, val, diag):
     """Dense Cholesky factor of a small SPD matrix in split CSR (coarsest AMG level): L on and
     below the diagonal, L^T above it (for ``_chol_solve``);
@@ -410,7 +260,8 @@ def _dense_cholesky(ptr, col, val, diag):
 def build_hierarchy(ptr, mid, col, val, diag, theta, omega, max_coarse, max_levels):
     """Smoothed-aggregation AMG hierarchy (Vanek, Mandel & Brezina 1996) of a split-CSR SPD
     matrix: aggregate (``_aggregate``), smooth the prolongator (``_prolongator``), Galerkin
-    coarse operator (``_galerkin``), until a level has <= max_coarse rows or stops shrinking;
+    coarse operator (:func:`mps.ppe.galerkin.galerkin`, parallel over rows), until a level has
+    <= max_coarse rows or stops shrinking;
     the coarsest level is factored densely (if it has <= 4 max_coarse rows). Returns the
     :class:`Hierarchy` and the aggregates of every level with a prolongator (a typed list, one
     array per level; ``SACGSolver`` keeps them to refresh the hierarchy,
@@ -428,7 +279,7 @@ def build_hierarchy(ptr, mid, col, val, diag, theta, omega, max_coarse, max_leve
         if nc == 0 or nc > 0.8 * n:
             break
         pcol, pval = _prolongator(p, c, v, d, agg, nc, omega)
-        cptr, cmid, ccol, cval, cdiag, rptr, rrow, rval = _galerkin(p, c, v, d, pcol, pval, nc)
+        cptr, cmid, ccol, cval, cdiag, rptr, rrow, rval = galerkin(p, c, v, d, pcol, pval, nc)
         for i in range(nc):  # an empty coarse function (cannot happen for SPD A): identity row
             if cdiag[i] <= 0.0:
                 cdiag[i] = 1.0

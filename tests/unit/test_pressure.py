@@ -143,7 +143,8 @@ def test_ell_width_changes_no_sum(system):
 def test_amg_coarse_operators_are_galerkin_products(system):
     """Every coarse level of the AMG hierarchy is A_c = P^T A P of the level above (scipy's
     sparse product as the reference, to rounding), symmetric, with a positive diagonal, and
-    R = P^T; the levels shrink. Checks the branch-free accumulation of ``_galerkin``."""
+    R = P^T; the levels shrink. Checks the branch-free, row-parallel accumulation of
+    ``mps.ppe.galerkin.galerkin``."""
     import scipy.sparse as sp
 
     from mps.ppe.amg_setup import SA_OMEGA, SA_THETA, build_hierarchy
