@@ -4,10 +4,11 @@ transpose R = P^T, parallel over rows.
 Every row (of R, of AP, of A_c) is computed by one thread exactly as a serial loop over the
 rows would compute it: the same terms in the same order, accumulated in a dense array of that
 thread's own, its pattern in order of first contribution. Rows go out in fixed chunks of
-``GALERKIN_CHUNK`` rows (a chunk's scratch arrays are allocated once per chunk, not per row),
-and every output offset comes from a prefix sum over rows, so the result is the serial one bit
-for bit, whatever the thread count. Each pass first writes a row into a padded slot of an upper
-bound of its length, then the rows are packed (``_pack_split``, ``_pack_rows``).
+``GALERKIN_CHUNK`` fine or ``COARSE_CHUNK`` coarse rows (a chunk's scratch arrays are allocated
+once per chunk, not per row). A chunk writes its rows one after another from an offset that
+bounds the rows before it (``_chunk_starts``), and the coarse rows are then packed
+(``_pack_split``, ``_pack_rows``) at offsets from a prefix sum, so the result is the serial one
+bit for bit, whatever the thread count.
 """
 
 from __future__ import annotations
@@ -15,8 +16,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-GALERKIN_CHUNK = 512  # rows per parallel task: a chunk's scratch (two arrays of the coarse size) is
-# allocated once per chunk; fixed by the row count, never by the thread count
+GALERKIN_CHUNK = 512  # fine rows per parallel task of AP: a chunk's scratch (two arrays of the coarse
+# size) is allocated once per chunk; fixed by the row count, never by the thread count
+COARSE_CHUNK = 64  # coarse rows per parallel task of R (AP): a refresh recomputes ~100-200 of them
 TRANSPOSE_CHUNKS = 64  # at most this many chunks of fine rows in the transpose (its counts are one
 # row of coarse columns per chunk)
 
@@ -72,8 +74,8 @@ def _rap_row(c, tag, rptr, rrow, rval, qstart, qend, qcol, qval, acc, mark, tcol
 
 
 @njit(cache=True)
-def _chunk_count(n):
-    return (n + GALERKIN_CHUNK - 1) // GALERKIN_CHUNK
+def _chunk_count(n, size):
+    return (n + size - 1) // size
 
 
 @njit(cache=True)
@@ -129,15 +131,17 @@ def transpose_ell(pcol, pval, nc):
 
 
 @njit(cache=True)
-def _chunk_starts(cap, nchunks):
-    """start[k] = where chunk k's rows begin: the sum of the row bounds ``cap`` of the chunks
-    before it, one spare slot per chunk (the branch-free pattern's last write)."""
+def _chunk_starts(cap, size):
+    """start[k] = where chunk k (rows k size .. (k + 1) size - 1) begins: the sum of the row
+    bounds ``cap`` of the chunks before it, one spare slot per chunk (the branch-free pattern's
+    last write)."""
     n = cap.shape[0]
+    nchunks = _chunk_count(n, size)
     start = np.empty(nchunks + 1, dtype=np.int64)
     start[0] = 0
     for k in range(nchunks):
         s = start[k] + 1
-        for i in range(k * GALERKIN_CHUNK, min(n, (k + 1) * GALERKIN_CHUNK)):
+        for i in range(k * size, min(n, (k + 1) * size)):
             s += cap[i]
         start[k + 1] = s
     return start
@@ -156,8 +160,8 @@ def _ap_rows(ptr, col, val, diag, pcol, pval, nc, needed):
     for i in prange(n):
         if needed[i]:
             cap[i] = min((1 + ptr[i + 1] - ptr[i]) * w, nc)
-    nchunks = _chunk_count(n)
-    start = _chunk_starts(cap, nchunks)
+    nchunks = _chunk_count(n, GALERKIN_CHUNK)
+    start = _chunk_starts(cap, GALERKIN_CHUNK)
     qstart = np.empty(n, dtype=np.int64)
     qend = np.empty(n, dtype=np.int64)
     qcol = np.empty(max(start[nchunks], 1), dtype=np.int32)
@@ -187,8 +191,8 @@ def _rap_rows(rows, rptr, rrow, rval, qstart, qend, qcol, qval, nc):
             i = rrow[t]
             m += qend[i] - qstart[i]
         cap[g] = min(m, nc)
-    nchunks = _chunk_count(nr)
-    start = _chunk_starts(cap, nchunks)
+    nchunks = _chunk_count(nr, COARSE_CHUNK)
+    start = _chunk_starts(cap, COARSE_CHUNK)
     tstart = np.empty(nr, dtype=np.int64)
     tcol = np.empty(max(start[nchunks], 1), dtype=np.int32)
     tval = np.empty(max(start[nchunks], 1))
@@ -197,7 +201,7 @@ def _rap_rows(rows, rptr, rrow, rval, qstart, qend, qcol, qval, nc):
         acc = np.zeros(nc)
         mark = np.full(nc, -1, dtype=np.int64)
         s = start[k]
-        for g in range(k * GALERKIN_CHUNK, min(nr, (k + 1) * GALERKIN_CHUNK)):
+        for g in range(k * COARSE_CHUNK, min(nr, (k + 1) * COARSE_CHUNK)):
             m = _rap_row(rows[g], g, rptr, rrow, rval, qstart, qend, qcol, qval, acc, mark, tcol[s:])
             for u in range(s, s + m):
                 cc = tcol[u]
