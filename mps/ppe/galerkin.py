@@ -75,6 +75,7 @@ def _rap_row(c, tag, rptr, rrow, rval, qstart, qend, qcol, qval, acc, mark, tcol
 
 @njit(cache=True)
 def _chunk_count(n, size):
+    """How many chunks of ``size`` rows hold n rows (the last one may be shorter)."""
     return (n + size - 1) // size
 
 
@@ -100,7 +101,7 @@ def transpose_ell(pcol, pval, nc):
     the serial counting sort's result."""
     n = pcol.shape[0]
     w = pcol.shape[1]
-    nch = max(1, min(TRANSPOSE_CHUNKS, (n + GALERKIN_CHUNK - 1) // GALERKIN_CHUNK))
+    nch = max(1, min(TRANSPOSE_CHUNKS, _chunk_count(n, GALERKIN_CHUNK)))
     size = (n + nch - 1) // nch if n > 0 else 1
     fill = np.zeros((nch, nc), dtype=np.int64)
     for k in prange(nch):
