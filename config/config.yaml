@@ -170,7 +170,7 @@ convergence:
   d0: [0.02, 0.014, 0.01, 0.007]
   schemes: [paper] # schemes of mps.schemes
   rtol: 1.0e-8 # solver.rtol of the runs (speed_accuracy's landslide grid uses 1.0e-8)
-  with_ensemble: true # the ensemble's 10-90% band at its d0, its spread against each change (runs the ensemble)
+  members: 4 # samples per point: its run and 3 runs started from particles moved as the ensemble's (seeds 1-3)
   crest: {hump_fraction: 0.5, prominence_fraction: 0.05} # mps.analysis.main_crest
   plot:
     dpi: 150

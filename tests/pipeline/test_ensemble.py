@@ -3,7 +3,8 @@
 The repository is copied to a temporary directory as in test_pipeline.py and
 `snakemake -c1 ensemble convergence --configfile config/quick.yaml` is run there (one core: a
 test worker holds one): three members of the quick main chain at d0 = 0.03 m (the quick
-ensemble.set) and the quick landslide at d0 = 0.04, 0.03, 0.025 m.
+ensemble.set) and the quick landslide at d0 = 0.04, 0.03, 0.025 m, each d0 sampled twice (its
+run and one perturbed member, quick convergence.members).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ pytestmark = pytest.mark.slow
 TARGETS = ("ensemble", "convergence")
 MEMBER_JOBS = {"ensemble_run_multiphase": 1, "ensemble_extract": 1, "ensemble_setup_single": 2,
                "ensemble_run_single": 2}
+D0 = ("0.04", "0.03", "0.025")  # the quick convergence.d0
 RUN_DIRS = {"multiphase": "multiphase/run", "flat": "single/flat/run", "bed": "single/bed/run"}
 
 
@@ -101,24 +103,49 @@ def test_convergence_table_per_scheme_and_statistic(built):
     assert stats == ["crest_1m_m", "crest_3m_m", "crest_time_1m_s", "crest_time_3m_s"]
     assert {r["scheme"] for r in rows} == {"paper"}
     for r in rows:
-        if r["statistic"] == "failed run":  # a blown-up point is a row with its cause, not a point
-            assert r["cause"] and r["fail_time_s"]
+        if r["statistic"] == "failed run":  # a blown-up sample is a row with its cause, not a sample
+            assert r["cause"] and r["fail_time_s"] and r["sample"] in ("0", "1")
             continue
         assert r["classification"] in ("monotone convergence", "oscillatory", "divergent", "undetermined")
         assert r["statement"]
-        # the ensemble (paper, d0 = 0.03) is at the middle point: its band is reported, its
-        # spread is set against both changes
-        assert r["ensemble_d0_m"] == "0.03"
-        assert float(r["ensemble_q10"]) <= float(r["ensemble_median"]) <= float(r["ensemble_q90"])
-        assert len(r["resolved"].split(";")) == 2
+        if r["n_resolutions"] == "3" and all(r[f"n_d0_{d}"] == "2" for d in D0):
+            # the spread of each d0 is set against both changes, the order over all 2^3 choices
+            assert len(r["resolved"].split(";")) == 2 and r["ensemble_statement"]
+            assert r["choices"] == "8" and 0 <= int(r["choices_converging"]) <= 8
         if r["classification"] == "monotone convergence" and r["p"]:
             assert r["f_inf"] and r["error_bar"] and r["statement"].startswith("converges")
     # the points are speed_accuracy's landslide runs (shared paths, rtol 1e-8)
-    for d0 in ("0.04", "0.03", "0.025"):
+    for d0 in D0:
         status = built / f"results/speed_accuracy/landslide/paper/d0_{d0}_rtol_1e-08/status.json"
         assert json.loads(status.read_text())["status"] in ("complete", "failed")
     md = (built / "results/tables/convergence.md").read_text()
     assert "## paper" in md and md.count("\n| crest") == 4
+
+
+def test_convergence_band_is_drawn_from_the_samples_of_each_d0(built):
+    """Sample 0 of a point is speed_accuracy's run, sample 1 the same run from perturbed particles:
+    they differ, and the table's median and band summarise exactly the two crests."""
+    table = _rows(built / "results/tables/convergence.csv")
+    rows = {r["statistic"]: r for r in table if r["statistic"] != "failed run"}
+    for d0 in D0:
+        runs = [built / f"results/speed_accuracy/landslide/paper/d0_{d0}_rtol_1e-08",
+                built / f"results/convergence/landslide/paper/d0_{d0}_rtol_1e-08/member_1"]
+        stores = [run / "run.zarr" for run in runs]
+        if not all(is_complete(store) for store in stores):
+            continue  # a blown-up sample is a failed row (test above)
+        starts = [json.loads(root_attrs(store)["scene"]).get("start") for store in stores]
+        assert starts[1] == {"jitter_d0": 1.0e-3, "seed": 1} and starts[0] != starts[1]
+        gauges = [open_group(store, "gauges") for store in stores]
+        assert not np.allclose(gauges[0].eta.values, gauges[1].eta.values, equal_nan=True), d0
+        for gauge in (1, 3):
+            values = [main_crest(*gauge_record(g, float(gauge)), 0.5, 0.05).height_m for g in gauges]
+            r = rows[f"crest_{gauge}m_m"]
+            assert float(r[f"value_d0_{d0}"]) == pytest.approx(np.median(values), rel=1e-5)
+            assert r[f"n_d0_{d0}"] == "2"
+            lo, hi = float(r[f"q10_d0_{d0}"]), float(r[f"q90_d0_{d0}"])
+            assert lo == pytest.approx(np.quantile(values, 0.1), rel=1e-5)
+            assert hi == pytest.approx(np.quantile(values, 0.9), rel=1e-5)
+            assert lo <= float(r[f"value_d0_{d0}"]) <= hi
 
 
 def test_completed_targets_are_up_to_date(built):
@@ -130,8 +157,13 @@ def test_a_new_member_runs_only_its_own_chain(built):
     original = edit_quick_config(built, lambda c: c["ensemble"].update(members=4))
     try:
         assert dry_jobs(built, "ensemble") == {**MEMBER_JOBS, "ensemble_summary": 1}
-        # the convergence chart reads the ensemble's members too
-        assert dry_jobs(built, *TARGETS) == {**MEMBER_JOBS, "ensemble_summary": 1, "convergence_summary": 1}
+        # convergence samples its points with its own members: the ensemble is not its input
+        assert dry_jobs(built, *TARGETS) == {**MEMBER_JOBS, "ensemble_summary": 1}
+    finally:
+        path.write_text(original)
+    original = edit_quick_config(built, lambda c: c["convergence"].update(members=3))
+    try:  # a third sample per d0: one member run per d0 and the summary
+        assert dry_jobs(built, *TARGETS) == {"convergence_member_run": 3, "convergence_summary": 1}
     finally:
         path.write_text(original)
     assert dry_jobs(built, *TARGETS) == {}

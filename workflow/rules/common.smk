@@ -460,19 +460,37 @@ def conv_run_dirs():
     return [SA_RUN_DIR.format(case="landslide", **p) for p in conv_points()]
 
 
+# convergence.members samples per point: the point's run (speed_accuracy's) and members 1 .. N-1,
+# its scene started from the particles moved as the ensemble's members are (start.jitter_d0 =
+# ensemble.perturbation_d0, start.seed = k)
+CONV_MEMBER_DIR = (
+    "results/convergence/landslide/{scheme}/d0_{d0}_rtol_{rtol}/member_{member}"
+)
+
+
+def conv_member_points():
+    """(scheme, d0, rtol, member) of every perturbed member, point by point as conv_points."""
+    n = config["convergence"]["members"]
+    return [{**p, "member": k} for p in conv_points() for k in range(1, n)]
+
+
+def conv_member_sets(wildcards):
+    """The `--set` items of a member: its point's (sa_sets), then the perturbation, last so that it wins."""
+    point = types.SimpleNamespace(
+        case="landslide", scheme=wildcards.scheme, d0=wildcards.d0, rtol=wildcards.rtol
+    )
+    perturbation = {
+        "start.jitter_d0": float(config["ensemble"]["perturbation_d0"]),
+        "start.seed": int(wildcards.member),
+    }
+    return sa_sets(point) + study_sets(perturbation)
+
+
 def conv_inputs(wildcards):
-    inputs = {"runs": conv_run_dirs()}
-    if config["convergence"]["with_ensemble"]:
-        inputs["ensemble"] = "results/tables/ensemble_members.csv"
-    return inputs
-
-
-def conv_ensemble():
-    """Scheme and d0 of the ensemble's members (with convergence.with_ensemble), else None."""
-    if not config["convergence"]["with_ensemble"]:
-        return None
-    scene = ens_scene()
-    return {"scheme": scene["scheme"], "d0": float(scene["d0"])}
+    return {
+        "runs": conv_run_dirs(),
+        "members": [CONV_MEMBER_DIR.format(**m) for m in conv_member_points()],
+    }
 
 
 def convergence_outputs():

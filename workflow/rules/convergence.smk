@@ -2,9 +2,28 @@
 # scheme of convergence.schemes. The runs are speed_accuracy's landslide runs (rule
 # speed_accuracy_run, path SA_RUN_DIR, PPE rtol convergence.rtol): a point that both targets
 # name is one cached run, and a blow-up is its recorded result (--status), a row of the table.
-# With convergence.with_ensemble the ensemble's member statistics are an input too: their
-# 10-90% band is drawn at the ensemble's d0, and each change between resolutions is compared
-# with the ensemble's spread (mps.convergence.resolved_by_ensemble).
+# Each point is sampled convergence.members times: its run and members 1 .. N-1, the same run
+# started from particles moved by a seeded jitter far below d0 (as the ensemble's members), each
+# a cached job of its own (CONV_MEMBER_DIR). Their median, 10-90% band and spread are taken at
+# every d0 (mps.convergence.resolved_by_ensemble, ensemble_order).
+
+
+use rule speed_accuracy_run as convergence_member_run with:
+    input:
+        scene=config["speed_accuracy"]["landslide"]["run"]["scene"],
+    output:
+        directory(CONV_MEMBER_DIR),
+    log:
+        run=f"{LOGS}/convergence/{{scheme}}_d0_{{d0}}_rtol_{{rtol}}_member_{{member}}.log",
+    wildcard_constraints:
+        scheme="|".join(SCHEMES),
+        d0=NUMBER,
+        rtol=NUMBER,
+        member="[1-9][0-9]*",
+    params:
+        name="speed_accuracy.landslide.run",
+        section=section("speed_accuracy", "landslide", "run"),
+        sets=conv_member_sets,
 
 
 rule convergence_summary:
@@ -30,8 +49,7 @@ rule convergence_summary:
         section=section("convergence"),
         points=conv_points(),
         gauges_m=scene_gauges(sa_scene("landslide")),
-        # the ensemble's scheme and d0 (its members' multiphase scene), for its band
-        ensemble=conv_ensemble(),
+        members=conv_member_points(),  # in the order of input.members
         code=CONVERGENCE_CODE,
     script:
         "../scripts/convergence.py"

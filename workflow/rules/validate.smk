@@ -175,13 +175,14 @@ def _check_convergence():
         w = types.SimpleNamespace(case="landslide", **p)
         where = f"convergence point scheme={p['scheme']} d0={p['d0']} rtol={p['rtol']} (speed_accuracy.landslide.run)"
         _resolve(where, run["scene"], sa_sets(w))
-    if c["with_ensemble"]:
-        ours, theirs = scene_gauges(sa_scene("landslide")), scene_gauges(ens_scene())
-        if ours != theirs:
-            raise WorkflowError(
-                f"config convergence.with_ensemble = true: the runs' gauges.x_m = {ours} "
-                f"(speed_accuracy.landslide.run) differ from the ensemble's {theirs}"
-            )
+    if c["members"] > 1:  # a member's scene: its point's with the perturbation
+        p = conv_member_points()[0]
+        w = types.SimpleNamespace(**p)
+        where = (
+            f"convergence member {p['member']} of scheme={p['scheme']} d0={p['d0']} "
+            f"(speed_accuracy.landslide.run, ensemble.perturbation_d0)"
+        )
+        _resolve(where, run["scene"], conv_member_sets(w))
 
 
 check_config_schema(config)

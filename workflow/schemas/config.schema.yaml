@@ -301,7 +301,7 @@ properties:
       d0: {description: "particle spacings, at least 3 (the order needs three)", type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 3, uniqueItems: true, default: [0.02, 0.014, 0.01, 0.007]}
       schemes: {description: schemes of mps.schemes, type: array, items: {type: string, minLength: 1}, minItems: 1, uniqueItems: true, default: [paper]}
       rtol: {description: solver.rtol of the runs, type: number, exclusiveMinimum: 0, maximum: 0.1, default: 1.0e-8}
-      with_ensemble: {description: "the ensemble target's member statistics as an input: its band at its d0 and its spread against each change", type: boolean, default: true}
+      members: {description: "samples per point: its run and members - 1 runs started from particles moved by ensemble.perturbation_d0 (seeds 1 .. members - 1); 1 = the point alone", type: integer, minimum: 1, maximum: 64, default: 4}
       crest:
         type: object
         additionalProperties: false

@@ -1,10 +1,13 @@
 """Adapter of rule convergence_summary: the landslide's crests against d0, per scheme.
 
-The runs are speed_accuracy's landslide runs (one ``status.json`` each; a blow-up is a row with its
-cause, not a point). Crests come from ``mps.analysis.main_crest``; the observed order, Richardson
-estimate and GCI error bar from ``mps.convergence.observed_order`` / ``summary`` (three finest d0
-that ran to the end); with the ensemble, its 10-90% band at its d0 and ``resolved_by_ensemble``
-against its spread. This file only reads the stores, calls them, draws and writes.
+Each point (scheme, d0) is sampled by its run (speed_accuracy's landslide run) and its members,
+the same run from perturbed particles (one ``status.json`` each; a blow-up is a row with its
+cause, not a sample). Crests come from ``mps.analysis.main_crest``. Per d0 the samples' median,
+10-90% band and spread (``mps.convergence.band_half_width``); on the medians the observed order,
+Richardson estimate and GCI error bar (``observed_order`` / ``summary``, three finest d0 that ran
+to the end), each change between d0 against the spreads (``resolved_by_ensemble``) and the order
+over every choice of one sample per d0 (``ensemble_order``). This file only reads the stores,
+calls them, draws and writes.
 """
 
 import csv
@@ -22,6 +25,7 @@ from matplotlib.ticker import FuncFormatter  # noqa: E402
 from mps.analysis import gauge_record, main_crest  # noqa: E402
 from mps.convergence import (  # noqa: E402
     band_half_width,
+    ensemble_order,
     observed_order,
     resolved_by_ensemble,
     successive_ratios,
@@ -33,40 +37,42 @@ sm = snakemake  # noqa: F821
 cfg = start(sm)
 points = sm.params.points  # coarse to fine per scheme (common.smk conv_points)
 gauges_m = sm.params.gauges_m
-ens = sm.params.ensemble  # {"scheme", "d0"} of the ensemble, or None
 crest_cfg = cfg["crest"]
+n_members = int(cfg["members"])
 schemes = list(dict.fromkeys(p["scheme"] for p in points))
 d0_all = sorted({float(p["d0"]) for p in points}, reverse=True)
 STATS = [(f"crest_{x:g}m_m", "m", f"crest height at {x:g} m", i, "height_m") for i, x in enumerate(gauges_m)]
 STATS += [(f"crest_time_{x:g}m_s", "s", f"crest time at {x:g} m", i, "time_s") for i, x in enumerate(gauges_m)]
 NAN = float("nan")
 
-# ------------------------------------------------------------------------------ read every point
-values = {s: {} for s in schemes}  # scheme -> d0 -> statistic -> value (complete runs only)
-failed = []  # (scheme, d0, status record)
-for p, run_dir in zip(points, sm.input.runs, strict=True):
+# ------------------------------------------------------------------------------ read every sample
+# sample 0 of a point is its run, sample k >= 1 its member k (params.members, in input order)
+samples = [(p["scheme"], float(p["d0"]), 0, run_dir) for p, run_dir in zip(points, sm.input.runs, strict=True)]
+samples += [(m["scheme"], float(m["d0"]), int(m["member"]), run_dir)
+            for m, run_dir in zip(sm.params.members, sm.input.members, strict=True)]
+sampled = {s: {d: {} for d in d0_all} for s in schemes}  # scheme -> d0 -> sample -> statistic -> value
+failed = []  # (scheme, d0, sample, status record)
+for scheme, d0, k, run_dir in samples:
     status = json.loads((Path(run_dir) / "status.json").read_text())
-    d0 = float(p["d0"])
     if status["status"] != "complete":
-        failed.append((p["scheme"], d0, status))
-        print(f"[convergence] {p['scheme']} d0 = {d0:g}: failed at t = {status['time']:.3f} s ({status['cause']})")
+        failed.append((scheme, d0, k, status))
+        print(f"[convergence] {scheme} d0 = {d0:g} sample {k}: failed at t = {status['time']:.3f} s "
+              f"({status['cause']})")
         continue
     g = open_group(store_in(run_dir, "run.zarr"), "gauges")
     crests = [main_crest(*gauge_record(g, x), crest_cfg["hump_fraction"], crest_cfg["prominence_fraction"])
               for x in gauges_m]
-    values[p["scheme"]][d0] = {name: float(getattr(crests[i], attr)) for name, _, _, i, attr in STATS}
-
-# ------------------------------------------------------------------------------ the ensemble at its d0
-ens_values = {}  # statistic -> member values of the multiphase run
-if ens is not None:
-    with open(sm.input.ensemble, newline="") as fh:
-        rows = [r for r in csv.DictReader(fh) if r["run"] == "multiphase"]
-    for name, *_ in STATS:
-        ens_values[name] = np.array([float(r[name]) if r[name] != "" else NAN for r in rows])
+    sampled[scheme][d0][k] = {name: float(getattr(crests[i], attr)) for name, _, _, i, attr in STATS}
 
 
-def ens_band(name):
-    v = ens_values[name][np.isfinite(ens_values[name])]
+def member_values(scheme, d0, name):
+    """The finite values of a statistic over the samples of one point that ran to the end."""
+    v = np.array([s[name] for s in sampled[scheme][d0].values()], dtype=float)
+    return v[np.isfinite(v)]
+
+
+def band(v):
+    """(q10, median, q90) of sample values, NaN if there are none."""
     return tuple(float(q) for q in np.quantile(v, (0.1, 0.5, 0.9))) if len(v) else (NAN, NAN, NAN)
 
 
@@ -83,26 +89,28 @@ def cell(v):
 
 
 # ------------------------------------------------------------------------------ order per scheme and statistic
-fields = ["scheme", "statistic", "unit", *[f"value_d0_{d:g}" for d in d0_all], "n_resolutions", "classification",
-          "R", "p", "f_inf", "error_bar", "gci_fine", "ratios", "ensemble_d0_m", "ensemble_median",
-          "ensemble_q10", "ensemble_q90", "ensemble_spread", "changes", "resolved", "statement",
-          "ensemble_statement", "fail_time_s", "cause"]
-rows, orders = [], {}
+per_d0 = [f"{kind}_d0_{d:g}" for d in d0_all for kind in ("value", "q10", "q90", "n")]
+fields = ["scheme", "statistic", "unit", *per_d0, "n_resolutions", "classification", "R", "p", "f_inf",
+          "error_bar", "gci_fine", "ratios", "changes", "spreads", "resolved", "ensemble_statement",
+          "choices", "choices_converging", "choices_p", "choices_f_inf", "statement", "sample", "fail_time_s",
+          "cause"]
+rows, orders, choices = [], {}, {}
 for scheme in schemes:
     for name, unit, _, _, _ in STATS:
-        pts = [(d, v[name]) for d, v in sorted(values[scheme].items(), reverse=True) if np.isfinite(v[name])]
-        h, f = [d for d, _ in pts], [v for _, v in pts]
         row = dict.fromkeys(fields, "")
-        row.update(scheme=scheme, statistic=name, unit=unit, n_resolutions=len(h))
+        row.update(scheme=scheme, statistic=name, unit=unit)
+        h, f, spread, sets = [], [], [], []  # coarse to fine, d0 with at least one finite sample
         for d in d0_all:
-            row[f"value_d0_{d:g}"] = cell(values[scheme].get(d, {}).get(name, NAN))
-        with_ens = ens is not None and ens["scheme"] == scheme
-        check = None
-        if with_ens:
-            q10, med, q90 = ens_band(name)
-            spread = band_half_width(ens_values[name])
-            row.update(ensemble_d0_m=f"{ens['d0']:g}", ensemble_median=cell(med), ensemble_q10=cell(q10),
-                       ensemble_q90=cell(q90), ensemble_spread=cell(spread))
+            v = member_values(scheme, d, name)
+            q10, med, q90 = band(v)
+            row.update({f"value_d0_{d:g}": cell(med), f"q10_d0_{d:g}": cell(q10), f"q90_d0_{d:g}": cell(q90),
+                        f"n_d0_{d:g}": str(len(v))})
+            if len(v):
+                h.append(d)
+                f.append(med)
+                spread.append(band_half_width(v) if len(v) > 1 else NAN)  # one sample has no spread
+                sets.append(v)
+        row["n_resolutions"] = len(h)
         if len(h) < 3:
             row["statement"] = (f"{len(h)} resolution(s) ran to the end with this crest: an observed order "
                                 "needs three")
@@ -110,24 +118,30 @@ for scheme in schemes:
             continue
         order = observed_order(h, f)
         orders[(scheme, name)] = order
-        if with_ens and np.isfinite(spread):
-            # one ensemble, at its d0: its spread stands for the spread at every d0
-            check = resolved_by_ensemble(h, f, [spread] * len(h))
+        check = None
+        if n_members > 1 and np.all(np.isfinite(spread)):
+            check = resolved_by_ensemble(h, f, spread)
             row.update(changes=";".join(f"{c:+.4g}" for c in check.changes),
-                       resolved=";".join("yes" if r else "no" for r in check.resolved))
-        elif ens is not None:
-            row["resolved"] = f"n/a: the ensemble runs scheme {ens['scheme']}"
+                       spreads=";".join(f"{x:.4g}" for x in check.spreads),
+                       resolved=";".join("yes" if r else "no" for r in check.resolved),
+                       ensemble_statement=check.statement)
+        elif n_members > 1:
+            row["ensemble_statement"] = "spread unknown: a d0 has fewer than two samples that ran to the end"
+        if n_members > 1:
+            e = ensemble_order(h, sets)
+            choices[(scheme, name)] = e
+            row.update(choices=str(e.n_combinations), choices_converging=str(e.counts["monotone convergence"]),
+                       choices_p=";".join(cell(x) for x in e.p), choices_f_inf=";".join(cell(x) for x in e.f_inf))
         row.update(classification=order.classification, R=cell(order.R), p=cell(order.p), f_inf=cell(order.f_inf),
                    error_bar=cell(order.error_bar), gci_fine=cell(order.gci_fine),
                    ratios=";".join(f"{r:.3g}" for r in successive_ratios(h, f)),
-                   statement=summary(order, unit, check),
-                   ensemble_statement=check.statement if check else row["resolved"])
+                   statement=summary(order, unit, check))
         rows.append(row)
-for scheme, d0, status in failed:
+for scheme, d0, k, status in failed:
     row = dict.fromkeys(fields, "")
-    row.update(scheme=scheme, statistic="failed run", **{f"value_d0_{d0:g}": "failed"},
+    row.update(scheme=scheme, statistic="failed run", sample=str(k), **{f"value_d0_{d0:g}": "failed"},
                fail_time_s=f"{float(status['time']):.4g}", cause=f"{status['cause']}: {status.get('detail', '')}",
-               statement=f"d0 = {d0:g} failed at t = {float(status['time']):.3g} s: not a point")
+               statement=f"d0 = {d0:g} sample {k} failed at t = {float(status['time']):.3g} s: not a sample")
     rows.append(row)
 
 with open(sm.output.table, "w", newline="") as fh:
@@ -135,34 +149,54 @@ with open(sm.output.table, "w", newline="") as fh:
     w.writeheader()
     w.writerows(rows)
 
+
+def choices_text(e):
+    """The order over every choice of one sample per d0, for the Markdown table."""
+    if e is None:
+        return "-"
+    text = f"{e.counts['monotone convergence']} of {e.n_combinations} converge"
+    if np.isfinite(e.p[1]):
+        p10, p50, p90 = e.p
+        f10, f50, f90 = e.f_inf
+        text += f"; p {p50:.2g} [{p10:.2g}, {p90:.2g}], f_inf {f50:.4g} [{f10:.4g}, {f90:.4g}]"
+    return text
+
+
+seeds = "seed 1" if n_members == 2 else f"seeds 1-{n_members - 1}"
 lines = ["# Resolution convergence of the landslide's crests", "",
          "The landslide (speed_accuracy.landslide.run) at each d0, PPE rtol "
-         f"{cfg['rtol']:g}; crests by mps.analysis.main_crest. Observed order p, Richardson estimate f_inf "
-         "and its GCI error bar (Celik et al. 2008, safety factor 1.25) from the three finest d0 that ran to "
-         "the end (mps.convergence.observed_order)."]
-if ens is not None:
-    lines += ["", f"Ensemble: the members of the `ensemble` target ({ens['scheme']}, d0 = {ens['d0']:g} m); "
-              "their spread, half the 10-90% range, stands for the spread at every d0; a change between "
-              "successive d0 is resolved when it exceeds both spreads added in quadrature "
-              "(mps.convergence.resolved_by_ensemble)."]
+         f"{cfg['rtol']:g}; crests by mps.analysis.main_crest. Each d0 is sampled {n_members} time(s): its run"
+         + (f" and {n_members - 1} run(s) started from particles moved by a seeded jitter far below d0 (ensemble."
+            f"perturbation_d0, {seeds})" if n_members > 1 else "")
+         + "; a cell is the samples' median [10%, 90%]. Observed order p, Richardson estimate f_inf and its GCI "
+         "error bar (Celik et al. 2008, safety factor 1.25) of the medians at the three finest d0 that ran to the "
+         "end (mps.convergence.observed_order)."]
+if n_members > 1:
+    lines += ["", "A change of the median between successive d0 is resolved when it exceeds the spreads (half the "
+              "10-90% range) of both d0 added in quadrature (mps.convergence.resolved_by_ensemble); the choices "
+              "column is the order of every choice of one sample per d0 among the three finest (ensemble_order): "
+              "how many converge monotonically, and the median [10%, 90%] of p and f_inf over those."]
 for scheme in schemes:
     lines += ["", f"## {scheme}", "",
               "| statistic | " + " | ".join(f"d0 = {d:g}" for d in d0_all)
-              + " | order and Richardson estimate | ensemble: median [10%, 90%] | changes against its spread |",
+              + " | order and Richardson estimate (medians) | sample choices | changes against the spread |",
               "|---|" + "---|" * len(d0_all) + "---|---|---|"]
     for r in rows:
         if r["scheme"] != scheme or r["statistic"] == "failed run":
             continue
-        band = (f"{short(r['ensemble_median'])} [{short(r['ensemble_q10'])}, {short(r['ensemble_q90'])}] "
-                f"at d0 = {r['ensemble_d0_m']}" if r["ensemble_d0_m"] else "")
+        cells = []
+        for d in d0_all:
+            n = int(r[f"n_d0_{d:g}"] or 0)
+            cells.append("-" if n == 0 else short(r[f"value_d0_{d:g}"]) if n == 1 else
+                         f"{short(r[f'value_d0_{d:g}'])} [{short(r[f'q10_d0_{d:g}'])}, {short(r[f'q90_d0_{d:g}'])}]")
         key = (scheme, r["statistic"])
         order_text = summary(orders[key], r["unit"]) if key in orders else r["statement"]
-        lines.append(f"| {r['statistic']} | " + " | ".join(short(r[f"value_d0_{d:g}"]) for d in d0_all)
-                     + f" | {order_text} | {band} | {r['ensemble_statement']} |")
-    for s, d0, status in failed:
+        lines.append(f"| {r['statistic']} | " + " | ".join(cells)
+                     + f" | {order_text} | {choices_text(choices.get(key))} | {r['ensemble_statement'] or '-'} |")
+    for s, d0, k, status in failed:
         if s == scheme:
-            lines.append(f"\nd0 = {d0:g}: failed at t = {float(status['time']):.3g} s "
-                         f"({status['cause']}: {status.get('detail', '')}); not a point.")
+            lines.append(f"\nd0 = {d0:g}, sample {k}: failed at t = {float(status['time']):.3g} s "
+                         f"({status['cause']}: {status.get('detail', '')}); not a sample.")
 with open(sm.output.table_md, "w") as fh:
     fh.write("\n".join(lines) + "\n")
 
@@ -172,18 +206,21 @@ fig, axes = plt.subplots(2, len(gauges_m), figsize=(5.0 * len(gauges_m), 7.0), s
 for name, unit, title, i, attr in STATS:
     ax = axes[0 if attr == "height_m" else 1, i]
     for scheme in schemes:
-        pts = sorted((d, v[name]) for d, v in values[scheme].items() if np.isfinite(v[name]))
+        colour = colours[scheme]
+        pts = [(d, *band(member_values(scheme, d, name))) for d in d0_all]
+        pts = [p for p in pts if np.isfinite(p[2])]
         if pts:
-            ax.plot(*zip(*pts, strict=True), "o-", color=colours[scheme], ms=4, lw=1.0, label=scheme)
+            d, q10, med, q90 = (np.array(x) for x in zip(*pts, strict=True))
+            ax.errorbar(d, med, yerr=[med - q10, q90 - med], fmt="o-", color=colour, ms=4, lw=1.0, capsize=3,
+                        label=f"{scheme}: median" + (" and 10-90% of the samples" if n_members > 1 else ""))
+        if n_members > 1:
+            dots = [(d, x) for d in d0_all for x in member_values(scheme, d, name)]
+            if dots:
+                ax.plot(*zip(*dots, strict=True), ".", color=colour, ms=3, alpha=0.5)
         order = orders.get((scheme, name))
         if order is not None and order.converges:
             ax.errorbar([0.0], [order.f_inf], yerr=[order.error_bar], fmt="s", ms=4, capsize=3,
-                        color=colours[scheme], label=f"{scheme}: Richardson, p = {order.p:.1f} (GCI bar)")
-    if ens is not None:
-        q10, med, q90 = ens_band(name)
-        if np.isfinite(med):
-            ax.errorbar([ens["d0"]], [med], yerr=[[med - q10], [q90 - med]], fmt="D", ms=4, capsize=4,
-                        color="0.4", label=f"ensemble ({ens['scheme']}) median, 10-90%")
+                        color=colour, label=f"{scheme}: Richardson, p = {order.p:.1f} (GCI bar)")
     ax.set_xlim(left=-0.0005)
     ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v * 1e3:g}"))  # mm: metre ticks overlap
     ax.set_xlabel("d0 [mm]")
@@ -194,10 +231,11 @@ handles, labels = axes[0, 0].get_legend_handles_labels()
 fig.legend(handles, labels, loc="lower center", ncol=min(3, max(1, len(labels))), fontsize=8, frameon=False)
 if failed:
     axes[1, 0].text(0.01, 0.02, "failed (not drawn): " + "; ".join(
-        f"{s} d0 = {d:g} at t = {float(st['time']):.2f} s ({st['cause']})" for s, d, st in failed),
+        f"{s} d0 = {d:g} sample {k} at t = {float(st['time']):.2f} s ({st['cause']})" for s, d, k, st in failed),
         transform=axes[1, 0].transAxes, fontsize=7, va="bottom", color="tab:red")
-fig.suptitle("Landslide: main crests against d0 (Richardson estimate at d0 = 0)", fontsize=10)
+fig.suptitle(f"Landslide: main crests against d0, {n_members} sample(s) per d0 (Richardson estimate at d0 = 0)",
+             fontsize=10)
 fig.tight_layout(rect=(0, 0.06, 1, 1))
 fig.savefig(sm.output.figure, dpi=cfg["plot"]["dpi"])
 plt.close(fig)
-print(f"[convergence] {len(points)} points, {len(failed)} failed, {len(orders)} orders")
+print(f"[convergence] {len(samples)} samples, {len(failed)} failed, {len(orders)} orders")
