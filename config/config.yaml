@@ -164,8 +164,9 @@ ensemble:
 
 # target convergence (`snakemake -c2 convergence`): the landslide at every d0 for each scheme,
 # through speed_accuracy's landslide run jobs (same paths: a point both targets name runs once);
-# crest height and time at the gauges against d0, observed order and Richardson estimate with
-# its GCI error bar (Celik et al. 2008) from the three finest d0 that ran to the end.
+# each point sampled `members` times (median and 10-90% band per d0); crest height and time at
+# the gauges against d0, observed order and Richardson estimate of the medians with its GCI
+# error bar (Celik et al. 2008) from the three finest d0 that ran to the end.
 convergence:
   d0: [0.02, 0.014, 0.01, 0.007]
   schemes: [paper] # schemes of mps.schemes

@@ -227,7 +227,11 @@ for name, unit, title, i, attr in STATS:
     ax.set_ylabel(f"{title} [{unit}]")
     ax.set_title(title, fontsize=10)
     ax.grid(True, alpha=0.3)
-handles, labels = axes[0, 0].get_legend_handles_labels()
+legend = {}  # every axis's entries once (a Richardson estimate is drawn where its statistic converges)
+for ax in axes.flat:
+    for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+        legend.setdefault(label, handle)
+labels, handles = list(legend), list(legend.values())
 fig.legend(handles, labels, loc="lower center", ncol=min(3, max(1, len(labels))), fontsize=8, frameon=False)
 if failed:
     axes[1, 0].text(0.01, 0.02, "failed (not drawn): " + "; ".join(
