@@ -24,6 +24,7 @@ from matplotlib.ticker import FuncFormatter  # noqa: E402
 
 from mps.analysis import gauge_record, main_crest  # noqa: E402
 from mps.convergence import (  # noqa: E402
+    MONOTONE,
     band_half_width,
     ensemble_order,
     observed_order,
@@ -65,7 +66,7 @@ for scheme, d0, k, run_dir in samples:
     sampled[scheme][d0][k] = {name: float(getattr(crests[i], attr)) for name, _, _, i, attr in STATS}
 
 
-def member_values(scheme, d0, name):
+def sample_values(scheme, d0, name):
     """The finite values of a statistic over the samples of one point that ran to the end."""
     v = np.array([s[name] for s in sampled[scheme][d0].values()], dtype=float)
     return v[np.isfinite(v)]
@@ -101,7 +102,7 @@ for scheme in schemes:
         row.update(scheme=scheme, statistic=name, unit=unit)
         h, f, spread, sets = [], [], [], []  # coarse to fine, d0 with at least one finite sample
         for d in d0_all:
-            v = member_values(scheme, d, name)
+            v = sample_values(scheme, d, name)
             q10, med, q90 = band(v)
             row.update({f"value_d0_{d:g}": cell(med), f"q10_d0_{d:g}": cell(q10), f"q90_d0_{d:g}": cell(q90),
                         f"n_d0_{d:g}": str(len(v))})
@@ -130,7 +131,7 @@ for scheme in schemes:
         if n_members > 1:
             e = ensemble_order(h, sets)
             choices[(scheme, name)] = e
-            row.update(choices=str(e.n_combinations), choices_converging=str(e.counts["monotone convergence"]),
+            row.update(choices=str(e.n_combinations), choices_converging=str(e.counts[MONOTONE]),
                        choices_p=";".join(cell(x) for x in e.p), choices_f_inf=";".join(cell(x) for x in e.f_inf))
         row.update(classification=order.classification, R=cell(order.R), p=cell(order.p), f_inf=cell(order.f_inf),
                    error_bar=cell(order.error_bar), gci_fine=cell(order.gci_fine),
@@ -154,7 +155,7 @@ def choices_text(e):
     """The order over every choice of one sample per d0, for the Markdown table."""
     if e is None:
         return "-"
-    text = f"{e.counts['monotone convergence']} of {e.n_combinations} converge"
+    text = f"{e.counts[MONOTONE]} of {e.n_combinations} converge"
     if np.isfinite(e.p[1]):
         p10, p50, p90 = e.p
         f10, f50, f90 = e.f_inf
@@ -207,14 +208,14 @@ for name, unit, title, i, attr in STATS:
     ax = axes[0 if attr == "height_m" else 1, i]
     for scheme in schemes:
         colour = colours[scheme]
-        pts = [(d, *band(member_values(scheme, d, name))) for d in d0_all]
+        pts = [(d, *band(sample_values(scheme, d, name))) for d in d0_all]
         pts = [p for p in pts if np.isfinite(p[2])]
         if pts:
             d, q10, med, q90 = (np.array(x) for x in zip(*pts, strict=True))
             ax.errorbar(d, med, yerr=[med - q10, q90 - med], fmt="o-", color=colour, ms=4, lw=1.0, capsize=3,
                         label=f"{scheme}: median" + (" and 10-90% of the samples" if n_members > 1 else ""))
         if n_members > 1:
-            dots = [(d, x) for d in d0_all for x in member_values(scheme, d, name)]
+            dots = [(d, x) for d in d0_all for x in sample_values(scheme, d, name)]
             if dots:
                 ax.plot(*zip(*dots, strict=True), ".", color=colour, ms=3, alpha=0.5)
         order = orders.get((scheme, name))
