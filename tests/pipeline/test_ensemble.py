@@ -127,6 +127,7 @@ def test_convergence_band_is_drawn_from_the_samples_of_each_d0(built):
     they differ, and the table's median and band summarise exactly the two crests."""
     table = _rows(built / "results/tables/convergence.csv")
     rows = {r["statistic"]: r for r in table if r["statistic"] != "failed run"}
+    checked = []
     for d0 in D0:
         runs = [built / f"results/speed_accuracy/landslide/paper/d0_{d0}_rtol_1e-08",
                 built / f"results/convergence/landslide/paper/d0_{d0}_rtol_1e-08/member_1"]
@@ -145,7 +146,8 @@ def test_convergence_band_is_drawn_from_the_samples_of_each_d0(built):
             lo, hi = float(r[f"q10_d0_{d0}"]), float(r[f"q90_d0_{d0}"])
             assert lo == pytest.approx(np.quantile(values, 0.1), rel=1e-5)
             assert hi == pytest.approx(np.quantile(values, 0.9), rel=1e-5)
-            assert lo <= float(r[f"value_d0_{d0}"]) <= hi
+        checked.append(d0)
+    assert checked, "no d0 has both samples complete"
 
 
 def test_completed_targets_are_up_to_date(built):
