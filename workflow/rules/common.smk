@@ -405,7 +405,7 @@ ENSEMBLE_CODE = fingerprint(
     PACKAGE, modules("__init__", "store", "analysis", "ensemble")
 )
 CONVERGENCE_CODE = fingerprint(
-    PACKAGE, modules("__init__", "store", "analysis", "convergence")
+    PACKAGE, modules("__init__", "store", "analysis", "ensemble", "convergence")
 )
 
 

@@ -32,6 +32,7 @@ from mps.convergence import (  # noqa: E402
     successive_ratios,
     summary,
 )
+from mps.ensemble import summarize  # noqa: E402
 from mps.store import open_group  # noqa: E402
 
 sm = snakemake  # noqa: F821
@@ -72,11 +73,6 @@ def sample_values(scheme, d0, name):
     return v[np.isfinite(v)]
 
 
-def band(v):
-    """(q10, median, q90) of sample values, NaN if there are none."""
-    return tuple(float(q) for q in np.quantile(v, (0.1, 0.5, 0.9))) if len(v) else (NAN, NAN, NAN)
-
-
 def short(text):
     """A CSV cell at 4 significant digits for the Markdown table ('-' if empty)."""
     try:
@@ -103,7 +99,8 @@ for scheme in schemes:
         h, f, spread, sets = [], [], [], []  # coarse to fine, d0 with at least one finite sample
         for d in d0_all:
             v = sample_values(scheme, d, name)
-            q10, med, q90 = band(v)
+            band = summarize(v)
+            q10, med, q90 = band.q10, band.median, band.q90
             row.update({f"value_d0_{d:g}": cell(med), f"q10_d0_{d:g}": cell(q10), f"q90_d0_{d:g}": cell(q90),
                         f"n_d0_{d:g}": str(len(v))})
             if len(v):
@@ -208,8 +205,8 @@ for name, unit, title, i, attr in STATS:
     ax = axes[0 if attr == "height_m" else 1, i]
     for scheme in schemes:
         colour = colours[scheme]
-        pts = [(d, *band(sample_values(scheme, d, name))) for d in d0_all]
-        pts = [p for p in pts if np.isfinite(p[2])]
+        bands = [(d, summarize(sample_values(scheme, d, name))) for d in d0_all]
+        pts = [(d, b.q10, b.median, b.q90) for d, b in bands if b.n]
         if pts:
             d, q10, med, q90 = (np.array(x) for x in zip(*pts, strict=True))
             ax.errorbar(d, med, yerr=[med - q10, q90 - med], fmt="o-", color=colour, ms=4, lw=1.0, capsize=3,
