@@ -78,6 +78,8 @@ localrules:
     readings_extract,
     readings_setup,
     readings_table,
+    ensemble_readings_extract,
+    ensemble_readings_setup,
 
 
 rule all:

@@ -178,8 +178,10 @@ convergence:
 
 # target readings (`snakemake -c2 readings`, docs/model.md §7.4): the findings of compare under
 # every reading of the paper's open words, one extract per (origin, height) and two single-phase
-# runs per (origin, height, placement); the main chain's reading reuses its own stages.
+# runs per (origin, height, placement), on each of `members` ensemble members (a chain's own
+# reading reuses its stages). Each member costs 14 single-phase runs beyond the ensemble's.
 readings:
+  members: 4 # ensemble members 0-3 (at most ensemble.members; 0: the unperturbed main chain alone)
   origins: [shoreline, toe] # gauge origin ("斜面端部"): where the gauges and H are measured from
   heights: [crest, crest_to_trough] # wave height ("波高") of H and of the crests the findings compare
   placements: [still_water, still_water_toe] # where the column stands (mps.variants.PLACEMENTS)

@@ -54,7 +54,9 @@ ensemble:
 convergence:
   d0: [0.04, 0.03, 0.025]
   members: 2 # each d0: its run and one perturbed member
-# both gauge origins x both column placements, one height (4 readings, 6 single-phase runs more
-# than the main chain); the crest-to-trough reading is the full config's
+# both gauge origins x both column placements, one height, on the main chain (4 readings, 6
+# single-phase runs more than the main chain); the crest-to-trough reading is the full config's,
+# readings over ensemble members: tests/pipeline/test_ensemble.py
 readings:
   heights: [crest]
+  members: 0

@@ -310,3 +310,80 @@ def summary_markdown(summary: dict[str, dict[str, Summary]], header: str = "", d
             count = f"{s.n}" if s.n == s.n_members else f"{s.n} of {s.n_members}"
             lines.append(f"| {run} | {name} | {vals} | {count} |")
     return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------------------------- readings
+
+
+READING_KEYS = ("origin", "height", "placement")  # docs/model.md §7.4: one reading of the paper
+
+
+def readings_summary(findings: dict[tuple, list[list[Finding]]], share: float = 0.5) -> list[dict]:
+    """How many of the paper's findings hold under each reading (docs/model.md §7.4).
+
+    ``findings[(origin, height, placement)]`` is one list of :func:`mps.analysis.paper_findings`
+    per member (one run set, or each member of an ensemble), every list the same findings in the
+    same order. Per reading, in the order given, with the reading's keys: ``holds`` (findings
+    that hold, per member), ``held_by`` and ``na_by`` (per finding, the members in which it holds
+    and in which it could not be evaluated), ``verdicts`` (per finding, the ensemble verdict of
+    the module docstring with ``share``), ``hold`` and ``undecided`` (how many findings hold
+    over the members, how many are undecided), ``members`` and ``findings`` (the counts N and n).
+    With one member a finding holds over it exactly when it holds in it.
+    """
+    rows = []
+    n = None
+    for key, members in findings.items():
+        if not members:
+            raise ValueError(f"reading {key}: no member")
+        for m in members:
+            if n is None:
+                n = len(m)
+            if len(m) != n:
+                raise ValueError(f"reading {key}: a member with {len(m)} findings, others with {n}")
+        held = np.array([[f.holds is True for f in m] for m in members], dtype=bool)
+        na = np.array([[f.holds is None for f in m] for m in members], dtype=bool)
+        big_n = len(members)
+        verdicts = [ensemble_verdict(int(k), big_n, int(k_na), share)
+                    for k, k_na in zip(held.sum(axis=0), na.sum(axis=0), strict=True)]
+        rows.append({**dict(zip(READING_KEYS, key, strict=True)), "members": big_n, "findings": n,
+                     "holds": held.sum(axis=1).tolist(), "held_by": held.sum(axis=0).tolist(),
+                     "na_by": na.sum(axis=0).tolist(), "verdicts": verdicts,
+                     "hold": verdicts.count("holds"), "undecided": verdicts.count("undecided")})
+    return rows
+
+
+def readings_markdown(rows: list[dict], claims: list[str], header: str = "",
+                      default: tuple | None = None, share: float = 0.5) -> str:
+    """The readings table as Markdown (rows of :func:`readings_summary`): per reading, the
+    findings that hold; with N > 1 members, those that hold over the members (verdict of the
+    module docstring), the per-member count (min-max, mean) and in how many members each holds.
+    ``claims`` numbers the findings; ``default`` marks the project's reading; ``share`` is the
+    one the rows' verdicts were taken with."""
+    lines = [header, ""] if header else []
+    several = any(r["members"] > 1 for r in rows)
+    if several:
+        lines += ["| gauge origin | height | column placement | findings that hold over the members "
+                  "| per member | which (members holding it) |", "|---|---|---|---|---|---|"]
+    else:
+        lines += ["| gauge origin | height | column placement | findings that hold | which (#) |",
+                  "|---|---|---|---|---|"]
+    for r in rows:
+        key = tuple(r[k] for k in READING_KEYS)
+        name = [f"{v} (default)" if default is not None and key == tuple(default) and i == 0 else v
+                for i, v in enumerate(key)]
+        k, n, big_n = r["holds"], r["findings"], r["members"]
+        if not several:
+            which = ", ".join(str(i + 1) for i, c in enumerate(r["held_by"]) if c) or "none"
+            lines.append(f"| {name[0]} | {name[1]} | {name[2]} | {k[0]} of {n} | {which} |")
+            continue
+        count = f"{r['hold']} of {n}" + (f" ({r['undecided']} undecided)" if r["undecided"] else "")
+        which = ", ".join(f"{i + 1}{'*' if v == 'holds' else ''} ({c}/{big_n})"
+                          for i, (c, v) in enumerate(zip(r["held_by"], r["verdicts"], strict=True)) if c) or "none"
+        lines.append(f"| {name[0]} | {name[1]} | {name[2]} | {count} | {min(k)}-{max(k)} of {n} "
+                     f"(mean {np.mean(k):.1f}, {big_n} members) | {which} |")
+    if several:
+        lines += ["", f"\\* holds over the members: in more than {share:.0%} of them (undecided: in exactly "
+                  f"{share:.0%})."]
+    lines += ["", "Findings:"]
+    lines += [f"{i}. {c}" for i, c in enumerate(claims, 1)]
+    return "\n".join(lines) + "\n"

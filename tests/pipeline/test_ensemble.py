@@ -4,21 +4,21 @@ The repository is copied to a temporary directory as in test_pipeline.py and
 `snakemake -c1 ensemble convergence --configfile config/quick.yaml` is run there (one core: a
 test worker holds one): three members of the quick main chain at d0 = 0.03 m (the quick
 ensemble.set) and the quick landslide at d0 = 0.04, 0.03, 0.025 m, each d0 sampled twice (its
-run and one perturbed member, quick convergence.members).
+run and one perturbed member, quick convergence.members); then `readings` over ensemble members
+0 and 1 (readings.members).
 """
 
 from __future__ import annotations
 
 import csv
 import json
-import time
 
 import numpy as np
 import pytest
 
-from mps.analysis import gauge_record, main_crest
+from mps.analysis import gauge_record, gauges_from, main_crest
 from mps.store import is_complete, open_group, root_attrs
-from tests.pipeline.test_pipeline import _snakemake, copy_checkout, dry_jobs, edit_quick_config
+from tests.pipeline.test_pipeline import build_targets, copy_checkout, dry_jobs, edit_quick_config
 
 pytestmark = pytest.mark.slow
 
@@ -31,12 +31,8 @@ RUN_DIRS = {"multiphase": "multiphase/run", "flat": "single/flat/run", "bed": "s
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
-    work = copy_checkout(tmp_path_factory.mktemp("ensemble"))
-    start = time.perf_counter()
-    res = _snakemake(work, "-c1", *TARGETS, timeout=3600)
-    assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]
-    print(f"ensemble + convergence (quick): {time.perf_counter() - start:.0f} s")
-    return work
+    return build_targets(copy_checkout(tmp_path_factory.mktemp("ensemble")), "ensemble + convergence (quick)",
+                         *TARGETS)
 
 
 def _rows(path):
@@ -176,3 +172,71 @@ def test_convergence_shares_the_speed_accuracy_runs(built):
     points are the convergence runs already made, so only the two stabilized runs are left."""
     assert dry_jobs(built, "results/tables/speed_accuracy_landslide.csv") == {
         "speed_accuracy_run": 2, "speed_accuracy_landslide": 1}
+
+
+# --------------------------------------------------------------------------------------------- target readings
+# over ensemble members (readings.members): members 0 and 1 of the ensemble above, both gauge
+# origins, the quick height (crest) and one placement: per member one more extraction (the toe's)
+# and two more single-phase runs; the shoreline reading is the member's own ensemble chain
+
+READ_MEMBERS = {"members": 2, "placements": ["still_water"]}
+READ_JOBS = {"ensemble_readings_extract": 1, "ensemble_readings_setup": 2, "ensemble_readings_run": 2}
+
+
+@pytest.fixture(scope="module")
+def read_members(built):
+    edit_quick_config(built, lambda c: c["readings"].update(READ_MEMBERS))
+    # the member's own reading (shoreline, crest, still water) is its ensemble chain: not rerun
+    assert dry_jobs(built, "readings") == {k: 2 * v for k, v in READ_JOBS.items()} | {"readings_table": 1}
+    return build_targets(built, "readings over 2 members (quick)", "readings")
+
+
+def test_readings_count_each_finding_over_the_members(read_members):
+    rows = _rows(read_members / "results/tables/readings.csv")
+    assert [(r["origin"], r["height"], r["placement"]) for r in rows] == [
+        ("shoreline", "crest", "still_water"), ("toe", "crest", "still_water")]
+    for r in rows:
+        assert r["members"] == "2" and r["member_runs"] == "0 1" and r["findings"] == "12"
+        per_member = [int(k) for k in r["holds"].split()]
+        held_by = [int(r[f"finding_{i}"]) for i in range(1, 13)]
+        assert len(per_member) == 2 and sum(per_member) == sum(held_by) and max(held_by) <= 2
+        # over 2 members at share 0.5: a finding holds when both hold it, is undecided with one
+        assert int(r["hold_over_members"]) == held_by.count(2) and int(r["undecided"]) == held_by.count(1)
+    md = (read_members / "results/tables/readings.md").read_text()
+    assert "ensemble members 0 .. 1" in md and md.count(", 2 members) |") == 2
+    # the shoreline reading on member k is member k's ensemble chain: the H column summarises
+    # those extracts (median [10%, 90%] over the members)
+    H = [root_attrs(read_members / f"results/ensemble/member_{k}/extract/extract.zarr")["H_m"] for k in (0, 1)]
+    cell = f"{np.median(H):.4f} [{np.quantile(H, 0.1):.4f}, {np.quantile(H, 0.9):.4f}]"
+    line = [x for x in md.splitlines() if x.startswith("| shoreline | crest | still_water | 0.")]
+    assert len(line) == 1 and f" | {cell} | " in line[0], (line, cell)
+
+
+def test_a_members_toe_reading_runs_from_that_members_record(read_members):
+    Hs = []
+    for k in (0, 1):
+        member = read_members / f"results/ensemble/member_{k}"
+        multi = member / "multiphase/run/run.zarr"
+        gauges = gauges_from(open_group(multi, "gauges"), open_group(multi, "gauges_by_origin"), "toe")
+        base = member / "readings/toe/crest"
+        ex = root_attrs(base / "extract/extract.zarr")
+        assert ex["H_m"] == pytest.approx(main_crest(*gauge_record(gauges, 1.0)).height_m, rel=1e-12)
+        Hs.append(ex["H_m"])
+        for variant in ("flat", "bed"):
+            run = base / f"still_water/{variant}/run"
+            status = json.loads((run / "status.json").read_text())["status"]
+            assert status in ("complete", "failed")
+            scene = json.loads(root_attrs(base / f"still_water/{variant}/setup/particles.zarr")["scene"])
+            assert scene["start"] == {"jitter_d0": 1.0e-3, "seed": k}  # the member's start, inherited
+            assert scene["fluid"][-1]["rectangle"]["z_m"] == [0.0, ex["H_m"]]
+    assert Hs[0] != Hs[1]  # the members' records differ, so do their columns
+
+
+def test_a_new_readings_member_runs_only_its_own_readings(read_members):
+    assert dry_jobs(read_members, "readings") == {}
+    path = read_members / "config/quick.yaml"
+    original = edit_quick_config(read_members, lambda c: c["readings"].update(members=3))
+    try:  # member 2's ensemble chain exists: its toe extraction, two runs and the table
+        assert dry_jobs(read_members, "readings") == {**READ_JOBS, "readings_table": 1}
+    finally:
+        path.write_text(original)

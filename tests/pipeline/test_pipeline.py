@@ -54,6 +54,15 @@ def dry_jobs(work: Path, *targets: str) -> dict[str, int]:
     return {k: v for k, v in counts.items() if k not in ("total", "all", *targets)}
 
 
+def build_targets(work: Path, label: str, *targets: str, timeout: float = 3600) -> Path:
+    """Build TARGETS on one core in a checkout copy (a test worker holds one); asserts success."""
+    start = time.perf_counter()
+    res = _snakemake(work, "-c1", *targets, timeout=timeout)
+    assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]
+    print(f"{label}: {time.perf_counter() - start:.0f} s")
+    return work
+
+
 def dry_run(work: Path) -> set[str]:
     """Rules `snakemake -n` would run (the local rule `all` left out)."""
     return set(dry_jobs(work))
@@ -313,10 +322,7 @@ def test_killed_job_resumes_from_its_checkpoint(quick, tmp_path):
 
 @pytest.fixture(scope="module")
 def extras(quick):
-    start = time.perf_counter()
-    res = _snakemake(quick, "-c1", "animations", "sensitivity")
-    assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]
-    print(f"animations + sensitivity: {time.perf_counter() - start:.0f} s")
+    build_targets(quick, "animations + sensitivity", "animations", "sensitivity", timeout=900)
     return quick
 
 
@@ -418,11 +424,7 @@ DEFAULT = ("shoreline", "crest", "still_water")
 
 @pytest.fixture(scope="module")
 def readings_built(quick):
-    start = time.perf_counter()
-    res = _snakemake(quick, "-c1", "readings", timeout=3600)
-    assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]
-    print(f"readings (quick): {time.perf_counter() - start:.0f} s")
-    return quick
+    return build_targets(quick, "readings (quick)", "readings")
 
 
 def _rows(path):

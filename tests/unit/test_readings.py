@@ -1,5 +1,5 @@
 """The readings of the paper (docs/model.md §7.4): heights by reading, gauges by origin, findings
-per reading counted over one or several members (mps.analysis)."""
+per reading counted over one or several members (mps.analysis, mps.ensemble)."""
 
 import numpy as np
 import pytest
@@ -13,9 +13,8 @@ from mps.analysis import (
     gauges_from,
     main_crest,
     paper_findings,
-    readings_markdown,
-    readings_summary,
 )
+from mps.ensemble import readings_markdown, readings_summary
 from tests.unit.test_analysis import TOL, T, _records, bump
 
 
@@ -79,8 +78,30 @@ def test_readings_summary_one_member_and_several():
                                                           _findings([False, False])]}
     (row,) = readings_summary(ens)
     assert row["holds"] == [2, 1, 0] and row["held_by"] == [2, 1] and row["members"] == 3
+    # over the members: claim 1 holds in 2 of 3 (> 50%), claim 2 in 1 of 3 (does not hold)
+    assert row["verdicts"] == ["holds", "does not hold"] and row["hold"] == 1 and row["undecided"] == 0
     md = readings_markdown([row], ["a", "b"])
-    assert "0-2 of 2 (mean 1.0, 3 members) | 1 (2/3), 2 (1/3) |" in md
+    assert "| 1 of 2 | 0-2 of 2 (mean 1.0, 3 members) | 1* (2/3), 2 (1/3) |" in md
+    assert "in more than 50% of them" in md
+
+
+def test_readings_verdicts_over_members_follow_the_share_and_count_na():
+    """Four members: claim 1 holds in 2 (a tie at share 0.5: undecided), claim 2 in 3, claim 3
+    in none and is n/a in all four; with share 0.25 claim 1 holds (2 > 1) and claim 2 too."""
+    members = [_findings([True, True, None]), _findings([True, True, None]),
+               _findings([False, True, None]), _findings([False, False, None])]
+    (row,) = readings_summary({("toe", "crest", "still_water"): members})
+    assert row["held_by"] == [2, 3, 0] and row["na_by"] == [0, 0, 4]
+    assert row["verdicts"] == ["undecided", "holds", "n/a"] and (row["hold"], row["undecided"]) == (1, 1)
+    md = readings_markdown([row], ["a", "b", "c"], default=("toe", "crest", "still_water"))
+    assert "| toe (default) | crest | still_water | 1 of 3 (1 undecided) | 0-2 of 3 (mean 1.2, 4 members) " \
+           "| 1 (2/4), 2* (3/4) |" in md
+    (low,) = readings_summary({("toe", "crest", "still_water"): members}, share=0.25)
+    assert low["verdicts"] == ["holds", "holds", "n/a"] and low["hold"] == 2
+    assert "in more than 25% of them" in readings_markdown([low], ["a", "b", "c"], share=0.25)
+    # one member: a finding holds over it exactly when it holds in it
+    (one,) = readings_summary({("toe", "crest", "still_water"): members[2:3]})
+    assert one["verdicts"] == ["does not hold", "holds", "n/a"] and one["hold"] == one["holds"][0] == 1
 
 
 def test_readings_summary_refuses_uneven_members():

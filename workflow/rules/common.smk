@@ -507,6 +507,9 @@ READ_SETUP_DIR = "results/readings/{origin}/{height}/{placement}/{variant}/setup
 READ_RUN_DIR = "results/readings/{origin}/{height}/{placement}/{variant}/run"
 HEIGHTS = ("crest", "crest_to_trough")  # mps.analysis.HEIGHTS
 PLACEMENTS = ("still_water", "still_water_toe")  # mps.variants.PLACEMENTS
+READINGS_CODE = (
+    ENSEMBLE_CODE  # readings.py: mps.analysis, counted over members by mps.ensemble
+)
 
 
 def main_reading():
@@ -532,29 +535,67 @@ def readings():
     ]
 
 
-def read_extract_dir(origin, height):
-    if (origin, height) == main_reading()[:2]:
-        return EXTRACT_DIR
-    return READ_EXTRACT_DIR.format(origin=origin, height=height)
+# readings.members > 0: the readings are evaluated on ensemble members 0 .. M-1 (their
+# multiphase runs are the ensemble's jobs), each member with its own extracts and single-phase
+# runs; a member's own reading reuses its ensemble chain (results/ensemble/member_{k}/...)
+ENS_READ = f"{ENS_MEMBER}/readings/{{origin}}/{{height}}"
+ENS_READ_EXTRACT_DIR = f"{ENS_READ}/extract"
+ENS_READ_SETUP_DIR = f"{ENS_READ}/{{placement}}/{{variant}}/setup"
+ENS_READ_RUN_DIR = f"{ENS_READ}/{{placement}}/{{variant}}/run"
 
 
-def read_dir(kind, origin, height, placement, variant):
-    """The setup or run directory of one variant under one reading (the main chain's for its own)."""
+def read_members():
+    """The run sets the readings are evaluated on: ensemble members 0 .. readings.members - 1,
+    or [None] (the main chain alone) when readings.members is 0."""
+    return list(range(config["readings"]["members"])) or [None]
+
+
+def read_multi_dir(member=None):
+    return MULTI_DIR if member is None else ENS_MULTI_DIR.format(member=member)
+
+
+def read_extract_dir(origin, height, member=None):
+    """The extract of one (origin, height): the chain's own (main or member) for its reading."""
+    own = (origin, height) == main_reading()[:2]
+    if member is None:
+        return (
+            EXTRACT_DIR
+            if own
+            else READ_EXTRACT_DIR.format(origin=origin, height=height)
+        )
+    if own:
+        return ENS_EXTRACT_DIR.format(member=member)
+    return ENS_READ_EXTRACT_DIR.format(member=member, origin=origin, height=height)
+
+
+def read_dir(kind, origin, height, placement, variant, member=None):
+    """The setup or run directory of one variant under one reading (the chain's own for its reading)."""
+    setup = kind == "setup"
     if (origin, height, placement) == main_reading():
-        return (SETUP_DIR if kind == "setup" else SINGLE_DIR).format(variant=variant)
-    pattern = READ_SETUP_DIR if kind == "setup" else READ_RUN_DIR
-    return pattern.format(
-        origin=origin, height=height, placement=placement, variant=variant
-    )
+        if member is None:
+            return (SETUP_DIR if setup else SINGLE_DIR).format(variant=variant)
+        return (ENS_SETUP_DIR if setup else ENS_SINGLE_DIR).format(
+            member=member, variant=variant
+        )
+    where = dict(origin=origin, height=height, placement=placement, variant=variant)
+    if member is None:
+        return (READ_SETUP_DIR if setup else READ_RUN_DIR).format(**where)
+    pattern = ENS_READ_SETUP_DIR if setup else ENS_READ_RUN_DIR
+    return pattern.format(member=member, **where)
 
 
 def readings_inputs():
-    runs = readings()
+    """Member by member (read_members), reading by reading, variant by variant."""
+    runs, members = readings(), read_members()
     return {
-        "multiphase": MULTI_DIR,
-        "extracts": [read_extract_dir(o, h) for o, h, _ in runs],
-        "setups": [read_dir("setup", *r, v) for r in runs for v in VARIANTS],
-        "runs": [read_dir("run", *r, v) for r in runs for v in VARIANTS],
+        "multiphase": [read_multi_dir(m) for m in members],
+        "extracts": [read_extract_dir(o, h, m) for m in members for o, h, _ in runs],
+        "setups": [
+            read_dir("setup", *r, v, m) for m in members for r in runs for v in VARIANTS
+        ],
+        "runs": [
+            read_dir("run", *r, v, m) for m in members for r in runs for v in VARIANTS
+        ],
     }
 
 
@@ -579,6 +620,12 @@ def check_readings():
     known = recorded_origins(
         layout.reference_points, layout.x_range, scene["gauges"], scene["d0"], *xzk
     ) or {main_reading()[0]: None}
+    n, n_ens = config["readings"]["members"], config["ensemble"]["members"]
+    if n > n_ens:
+        _stop(
+            f"config readings.members: {n} is more than ensemble.members ({n_ens}); the readings "
+            f"are evaluated on ensemble members 0 .. readings.members - 1 (0: the main chain alone)"
+        )
     for o in config["readings"]["origins"]:
         if o not in known:
             _stop(

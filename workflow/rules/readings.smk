@@ -4,6 +4,8 @@
 # reading (H from the multiphase record at that origin, by that height), so each (origin,
 # height) has its own extract and each (origin, height, placement) its own two single-phase
 # runs; the reading of the main chain reuses its stages (results/extract, results/single).
+# readings.members > 0: the same on ensemble members 0 .. M-1 (the ensemble's multiphase runs,
+# each member's own reading its ensemble chain), so the table counts k of M per finding.
 # -> results/tables/readings.{md,csv}.
 rule readings_extract:
     input:
@@ -75,6 +77,51 @@ rule readings_run:
         "../scripts/run_scene.py"
 
 
+use rule readings_extract as ensemble_readings_extract with:
+    input:
+        run=ENS_MULTI_DIR,
+    output:
+        directory(ENS_READ_EXTRACT_DIR),
+    log:
+        f"{ENS_LOGS}/readings/extract_{{origin}}_{{height}}.log",
+    wildcard_constraints:
+        member="[0-9]+",
+        origin="|".join(config["readings"]["origins"]),
+        height="|".join(HEIGHTS),
+
+
+use rule readings_setup as ensemble_readings_setup with:
+    input:
+        extract=lambda w: read_extract_dir(w.origin, w.height, w.member),
+    output:
+        directory(ENS_READ_SETUP_DIR),
+    log:
+        f"{ENS_LOGS}/readings/setup_{{origin}}_{{height}}_{{placement}}_{{variant}}.log",
+    wildcard_constraints:
+        member="[0-9]+",
+        origin="|".join(config["readings"]["origins"]),
+        height="|".join(HEIGHTS),
+        placement="|".join(PLACEMENTS),
+        variant="|".join(VARIANTS),
+
+
+use rule readings_run as ensemble_readings_run with:
+    input:
+        setup=ENS_READ_SETUP_DIR,
+    output:
+        directory(ENS_READ_RUN_DIR),
+    log:
+        run=f"{ENS_LOGS}/readings/run_{{origin}}_{{height}}_{{placement}}_{{variant}}.log",
+    wildcard_constraints:
+        member="[0-9]+",
+        origin="|".join(config["readings"]["origins"]),
+        height="|".join(HEIGHTS),
+        placement="|".join(PLACEMENTS),
+        variant="|".join(VARIANTS),
+    params:
+        checkpoint=lambda w: f"{ENS_CHECKPOINTS.format(member=w.member)}/readings/{w.origin}_{w.height}_{w.placement}_{w.variant}",
+
+
 rule readings_table:
     input:
         **readings_inputs(),
@@ -97,8 +144,13 @@ rule readings_table:
         section=section("compare"),
         readings=[list(r) for r in readings()],
         default=list(main_reading()),
-        gauges_m=scene_gauges(multiphase_scene()),
-        code=COMPARE_CODE,
+        members=[-1 if m is None else m for m in read_members()],  # -1: the main chain
+        share=config["ensemble"]["share"],
+        # the two gauges of paper Fig. 5: those of the scene the runs were made with
+        gauges_m=scene_gauges(
+            multiphase_scene() if read_members() == [None] else ens_scene()
+        ),
+        code=READINGS_CODE,
     script:
         "../scripts/readings.py"
 

@@ -319,3 +319,4 @@ properties:
       origins: {description: gauge origins (layout reference points the gauges are recorded from), type: array, items: {type: string, minLength: 1}, minItems: 1, uniqueItems: true, default: [shoreline, toe]}
       heights: {description: wave heights of H and of the compared crests, type: array, items: {enum: [crest, crest_to_trough]}, minItems: 1, uniqueItems: true, default: [crest, crest_to_trough]}
       placements: {description: column placements (mps.variants.PLACEMENTS), type: array, items: {enum: [still_water, still_water_toe]}, minItems: 1, uniqueItems: true, default: [still_water, still_water_toe]}
+      members: {description: "ensemble members 0 .. members - 1 the readings are evaluated on (k of N per finding), at most ensemble.members; 0 = the main chain alone", type: integer, minimum: 0, maximum: 64, default: 4}

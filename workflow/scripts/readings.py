@@ -1,10 +1,11 @@
 """Adapter of rule readings_table: the paper's findings under each reading (docs/model.md §7.4).
 
-A reading is (gauge origin, wave height, column placement). For each, the multiphase record and
-the two single-phase runs of that reading's column are read at that origin, the crests tabled
+A reading is (gauge origin, wave height, column placement). For each member (the main chain, or
+ensemble members 0 .. readings.members - 1) and each reading, the multiphase record and the two
+single-phase runs of that reading's column are read at that origin, the crests tabled
 (mps.analysis.crest_table) and the findings evaluated with the crest heights of that reading
-(mps.analysis.paper_findings); mps.analysis.readings_summary counts them. This file only reads
-stores and writes the table.
+(mps.analysis.paper_findings); mps.ensemble.readings_summary counts them over the members. This
+file only reads stores and writes the table.
 """
 
 import csv
@@ -13,16 +14,8 @@ import json
 import numpy as np
 from _adapter import start, store_in  # workflow/scripts is on sys.path of a script: job
 
-from mps.analysis import (
-    crest_table,
-    gauge_record,
-    gauges_from,
-    paper_findings,
-    readings_markdown,
-    readings_summary,
-    run_up,
-    snapshot_index,
-)
+from mps.analysis import crest_table, gauge_record, gauges_from, paper_findings, run_up, snapshot_index
+from mps.ensemble import readings_markdown, readings_summary, summarize
 from mps.store import open_group, root_attrs
 
 cfg = start(snakemake)  # noqa: F821
@@ -31,6 +24,8 @@ crest_cfg, tol = cfg["crest"], cfg["findings"]
 g1, g3 = sm.params.gauges_m
 readings = [tuple(r) for r in sm.params.readings]
 default = tuple(sm.params.default)
+members = [None if m < 0 else m for m in sm.params.members]  # None: the main chain
+share = float(sm.params.share)
 variants = ("flat", "bed")
 
 
@@ -52,72 +47,95 @@ def records_at(run, origin):
     return t, np.vstack([e1, e3])
 
 
-multi = open_run(sm.input.multiphase)
-if multi is None:
-    raise SystemExit(f"[readings] the multiphase run {sm.input.multiphase} failed: no reading can be evaluated")
 t_ru = tol["run_up_time_s"]
-findings, notes, columns = {}, {}, {}
-for k, reading in enumerate(readings):
-    origin, height, placement = reading
-    ex = root_attrs(store_in(sm.input.extracts[k], "extract.zarr"))
-    columns[reading] = (ex["H_m"], ex["W_m"], ex["V_m2"])
-    records = {"multiphase": records_at(multi, origin)}
-    run_ups, failed = {}, []
-    for j, variant in enumerate(variants):
-        run_dir = sm.input.runs[2 * k + j]
-        run = open_run(run_dir)
-        if run is None:  # a blow-up: no record, the findings that need it do not hold
-            failed.append(variant)
-            t = records["multiphase"][0]
-            records[variant] = (t, np.full((2, len(t)), np.nan))
-            run_ups[variant] = float("nan")
-            continue
-        records[variant] = records_at(run, origin)
-        snaps = run[2]
-        try:
-            i = snapshot_index(snaps.time.values, t_ru)
-            run_ups[variant] = run_up(snaps.x.values[i], snaps.z.values[i], snaps.kind.values, run[3])
-        except ValueError as err:
-            print(f"[readings] run-up of {variant} ({reading}): {err}")
-            run_ups[variant] = float("nan")
-    table = crest_table(records, [g1, g3], crest_cfg["hump_fraction"], crest_cfg["prominence_fraction"])
-    found = paper_findings(table, run_ups, tol, height=height)
-    findings[reading] = [found]  # one member; an ensemble would give one list per member
-    notes[reading] = failed
-    print(f"[readings] {origin} / {height} / {placement}: H = {ex['H_m']:.4f} m, W = {ex['W_m']:.4f} m, "
-          f"{sum(f.holds is True for f in found)} of {len(found)} hold" + (f" (failed: {failed})" if failed else ""))
+findings = {r: [] for r in readings}
+notes = {r: [] for r in readings}  # the runs that failed, "variant" or "member k variant"
+columns = {r: [] for r in readings}  # (H, W, V) per member
+d0 = None
+for i, member in enumerate(members):
+    label = "main chain" if member is None else f"member {member}"
+    multi = open_run(sm.input.multiphase[i])
+    if multi is None:
+        raise SystemExit(f"[readings] the multiphase run {sm.input.multiphase[i]} ({label}) failed: "
+                         "no reading can be evaluated on it")
+    d0 = multi[3]
+    for k, reading in enumerate(readings):
+        origin, height, placement = reading
+        at = i * len(readings) + k  # member by member, reading by reading (readings_inputs)
+        ex = root_attrs(store_in(sm.input.extracts[at], "extract.zarr"))
+        columns[reading].append((ex["H_m"], ex["W_m"], ex["V_m2"]))
+        records = {"multiphase": records_at(multi, origin)}
+        run_ups, failed = {}, []
+        for j, variant in enumerate(variants):
+            run = open_run(sm.input.runs[2 * at + j])
+            if run is None:  # a blow-up: no record, the findings that need it do not hold
+                failed.append(variant)
+                t = records["multiphase"][0]
+                records[variant] = (t, np.full((2, len(t)), np.nan))
+                run_ups[variant] = float("nan")
+                continue
+            records[variant] = records_at(run, origin)
+            snaps = run[2]
+            try:
+                s = snapshot_index(snaps.time.values, t_ru)
+                run_ups[variant] = run_up(snaps.x.values[s], snaps.z.values[s], snaps.kind.values, run[3])
+            except ValueError as err:
+                print(f"[readings] run-up of {variant} ({label}, {reading}): {err}")
+                run_ups[variant] = float("nan")
+        table = crest_table(records, [g1, g3], crest_cfg["hump_fraction"], crest_cfg["prominence_fraction"])
+        found = paper_findings(table, run_ups, tol, height=height)
+        findings[reading].append(found)
+        notes[reading] += [v if member is None else f"member {member} {v}" for v in failed]
+        print(f"[readings] {label}, {origin} / {height} / {placement}: H = {ex['H_m']:.4f} m, "
+              f"W = {ex['W_m']:.4f} m, {sum(f.holds is True for f in found)} of {len(found)} hold"
+              + (f" (failed: {failed})" if failed else ""))
 
-rows = readings_summary(findings)
+
+def column_cell(reading, j, digits):
+    """H, W or V (j = 0, 1, 2) of a reading: its value, or median [10%, 90%] over the members."""
+    s = summarize([c[j] for c in columns[reading]])
+    if len(members) == 1:
+        return f"{s.median:.{digits}f}"
+    return f"{s.median:.{digits}f} [{s.q10:.{digits}f}, {s.q90:.{digits}f}]"
+
+
+rows = readings_summary(findings, share)
 claims = [f.claim for f in next(iter(findings.values()))[0]]
 n = len(claims)
+member_names = " ".join("main" if m is None else str(m) for m in members)
 with open(sm.output.table, "w", newline="") as fh:
     w = csv.writer(fh)
     w.writerow(["origin", "height", "placement", "default", "H_m", "W_m", "V_m2", "failed_runs", "members",
-                "findings", "holds", *[f"finding_{i}" for i in range(1, n + 1)]])
+                "member_runs", "findings", "hold_over_members", "undecided", "holds",
+                *[f"finding_{i}" for i in range(1, n + 1)]])
     for r in rows:
         key = (r["origin"], r["height"], r["placement"])
-        H, W, V = columns[key]
-        w.writerow([*key, key == default, round(H, 4), round(W, 4), round(V, 5), " ".join(notes[key]),
-                    r["members"], r["findings"], " ".join(map(str, r["holds"])), *r["held_by"]])
+        H, W, V = (summarize([c[j] for c in columns[key]]).median for j in range(3))
+        w.writerow([*key, key == default, round(H, 4), round(W, 4), round(V, 5), "; ".join(notes[key]),
+                    r["members"], member_names, r["findings"], r["hold"], r["undecided"],
+                    " ".join(map(str, r["holds"])), *r["held_by"]])
 
-d0 = multi[3]
+runs_on = ("the unperturbed main chain (one run set per reading)" if members == [None] else
+           f"ensemble members {members[0]} .. {members[-1]} (start.seed = member, jitter "
+           "ensemble.perturbation_d0; one run set per member and reading); a finding holds over the "
+           f"members when it holds in more than {share:.0%} of them (ensemble.share)")
 header = "\n".join([
     "# The paper's findings under each reading",
     "",
-    "Computed by the `readings` target (mps.analysis.paper_findings per reading, counted by "
-    "mps.analysis.readings_summary); docs/model.md §7.4 states the readings, §8 the findings. "
-    f"Resolution d0 = {d0} m; tolerances: config section compare.findings. Gauge origin: where the "
-    f"{g1:g} m and {g3:g} m gauges and H are measured from; height: the wave height of H and of the "
-    "crests the findings compare; placement: where the water column stands.",
+    "Computed by the `readings` target (mps.analysis.paper_findings per member and reading, counted "
+    "by mps.ensemble.readings_summary); docs/model.md §7.4 states the readings, §8 the findings. "
+    f"Resolution d0 = {d0} m; runs: {runs_on}; tolerances: config section compare.findings. Gauge "
+    f"origin: where the {g1:g} m and {g3:g} m gauges and H are measured from; height: the wave height "
+    "of H and of the crests the findings compare; placement: where the water column stands.",
 ])
-body = readings_markdown(rows, claims, header, default)
-col_lines = ["", "Columns (V, H, W of each reading, docs/model.md §7.1):", "",
+body = readings_markdown(rows, claims, header, default, share)
+over = "" if len(members) == 1 else ", median [10%, 90%] over the members"
+col_lines = ["", f"Columns (V, H, W of each reading{over}, docs/model.md §7.1):", "",
              "| gauge origin | height | column placement | V [m²] | H [m] | W [m] | failed runs |",
              "|---|---|---|---|---|---|---|"]
 for key in readings:
-    H, W, V = columns[key]
-    col_lines.append(f"| {key[0]} | {key[1]} | {key[2]} | {V:.5f} | {H:.4f} | {W:.4f} | "
-                     f"{', '.join(notes[key]) or '-'} |")
+    col_lines.append(f"| {key[0]} | {key[1]} | {key[2]} | {column_cell(key, 2, 5)} | {column_cell(key, 0, 4)} | "
+                     f"{column_cell(key, 1, 4)} | {', '.join(notes[key]) or '-'} |")
 with open(sm.output.markdown, "w") as fh:
     fh.write(body + "\n".join(col_lines) + "\n")
-print(f"[readings] {len(rows)} readings -> {sm.output.markdown}")
+print(f"[readings] {len(rows)} readings x {len(members)} member(s) -> {sm.output.markdown}")
