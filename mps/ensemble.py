@@ -327,8 +327,8 @@ def readings_summary(findings: dict[tuple, list[list[Finding]]], share: float = 
     that hold, per member), ``held_by`` and ``na_by`` (per finding, the members in which it holds
     and in which it could not be evaluated), ``verdicts`` (per finding, the ensemble verdict of
     the module docstring with ``share``), ``hold`` and ``undecided`` (how many findings hold
-    over the members, how many are undecided), ``members`` and ``findings`` (the counts N and n).
-    With one member a finding holds over it exactly when it holds in it.
+    over the members, how many are undecided), ``members`` and ``findings`` (the counts N and n),
+    ``share``. With one member a finding holds over it exactly when it holds in it.
     """
     rows = []
     n = None
@@ -348,17 +348,17 @@ def readings_summary(findings: dict[tuple, list[list[Finding]]], share: float = 
         rows.append({**dict(zip(READING_KEYS, key, strict=True)), "members": big_n, "findings": n,
                      "holds": held.sum(axis=1).tolist(), "held_by": held.sum(axis=0).tolist(),
                      "na_by": na.sum(axis=0).tolist(), "verdicts": verdicts,
-                     "hold": verdicts.count("holds"), "undecided": verdicts.count("undecided")})
+                     "hold": verdicts.count("holds"), "undecided": verdicts.count("undecided"),
+                     "share": share})
     return rows
 
 
 def readings_markdown(rows: list[dict], claims: list[str], header: str = "",
-                      default: tuple | None = None, share: float = 0.5) -> str:
+                      default: tuple | None = None) -> str:
     """The readings table as Markdown (rows of :func:`readings_summary`): per reading, the
     findings that hold; with N > 1 members, those that hold over the members (verdict of the
     module docstring), the per-member count (min-max, mean) and in how many members each holds.
-    ``claims`` numbers the findings; ``default`` marks the project's reading; ``share`` is the
-    one the rows' verdicts were taken with."""
+    ``claims`` numbers the findings; ``default`` marks the project's reading."""
     lines = [header, ""] if header else []
     several = any(r["members"] > 1 for r in rows)
     if several:
@@ -382,6 +382,7 @@ def readings_markdown(rows: list[dict], claims: list[str], header: str = "",
         lines.append(f"| {name[0]} | {name[1]} | {name[2]} | {count} | {min(k)}-{max(k)} of {n} "
                      f"(mean {np.mean(k):.1f}, {big_n} members) | {which} |")
     if several:
+        share = rows[0]["share"]
         lines += ["", f"\\* holds over the members: in more than {share:.0%} of them (undecided: in exactly "
                   f"{share:.0%})."]
     lines += ["", "Findings:"]

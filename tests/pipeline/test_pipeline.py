@@ -196,6 +196,7 @@ CODE_MODULES = [
     ("mps/terms/viscosity.py", ALL_STAGES),
     ("mps/analysis.py", {"extract", "setup_single", "run_single", "compare"}),
     ("mps/variants.py", {"setup_single", "run_single", "compare"}),
+    ("mps/ensemble.py", set()),  # the members' tables only: no stage of the main chain
 ]
 
 

@@ -98,7 +98,7 @@ def test_readings_verdicts_over_members_follow_the_share_and_count_na():
            "| 1 (2/4), 2* (3/4) |" in md
     (low,) = readings_summary({("toe", "crest", "still_water"): members}, share=0.25)
     assert low["verdicts"] == ["holds", "holds", "n/a"] and low["hold"] == 2
-    assert "in more than 25% of them" in readings_markdown([low], ["a", "b", "c"], share=0.25)
+    assert "in more than 25% of them" in readings_markdown([low], ["a", "b", "c"])
     # one member: a finding holds over it exactly when it holds in it
     (one,) = readings_summary({("toe", "crest", "still_water"): members[2:3]})
     assert one["verdicts"] == ["does not hold", "holds", "n/a"] and one["hold"] == one["holds"][0] == 1

@@ -75,7 +75,15 @@ def scene_sets(overrides):
 # own modules are kept apart so that an edit to them reruns only the stages that import them;
 # every other module (any file of mps/, also one added later) counts as engine code.
 PACKAGE = Path(workflow.basedir, "mps")
-OWN_MODULES = ("analysis", "variants", "studies", "animation", "export")
+OWN_MODULES = (
+    "analysis",
+    "variants",
+    "studies",
+    "animation",
+    "export",
+    "ensemble",
+    "convergence",
+)
 ALL_FILES = ("**/*.py", "**/*.yaml")
 
 

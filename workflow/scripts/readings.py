@@ -128,7 +128,7 @@ header = "\n".join([
     f"origin: where the {g1:g} m and {g3:g} m gauges and H are measured from; height: the wave height "
     "of H and of the crests the findings compare; placement: where the water column stands.",
 ])
-body = readings_markdown(rows, claims, header, default, share)
+body = readings_markdown(rows, claims, header, default)
 over = "" if len(members) == 1 else ", median [10%, 90%] over the members"
 col_lines = ["", f"Columns (V, H, W of each reading{over}, docs/model.md §7.1):", "",
              "| gauge origin | height | column placement | V [m²] | H [m] | W [m] | failed runs |",
