@@ -1,7 +1,8 @@
 """Two-phase validation: the solid-liquid model and the landslide scene (docs/model.md §2-5).
 
 * two-layer hydrostatic: sediment under water at rest, each layer's rho g dz;
-* consistency: with rho_s = rho_l the two-phase code reproduces the one-phase dam break;
+* consistency: with rho_s = rho_l the two-phase code is the one-phase dam break at the mixture
+  viscosity, bit for bit;
 * the landslide scene at a CI resolution runs to t = 3 s with no watch tripped.
 """
 
@@ -66,23 +67,35 @@ def test_two_layer_hydrostatic_layered_rho_g_dz(tmp_path):
     assert_conserved(open_group(store, "diagnostics"), root_attrs(store)["particle_counts"])
 
 
-def test_equal_densities_reproduce_single_phase_dam_break(tmp_path):
-    """With rho_s = rho_l, the dam-break column declared solid (mixture viscosity, two-phase
-    PPE and gradient) keeps the one-phase surge front within 1 d0 at every gauge time
-    (0.01 s) to t = 0.4 s. Measured: 0.28-0.49 d0 at most (d0 = 0.008 m), depending on
-    tolerance-level solver details; the test prints it."""
+@pytest.mark.parametrize("scheme", ["paper", "enhanced"])
+def test_equal_densities_reproduce_single_phase_dam_break(tmp_path, scheme):
+    """With rho_s = rho_l, the dam-break column declared solid (concentration and mixture
+    viscosity, two-phase PPE, gradient and stabilization) is the one-phase dam break at the
+    mixture viscosity, bit for bit to t = 0.4 s: gauges, step sizes, iterations and the final
+    positions, velocities and pressures. In an all-solid column c = 1 (eq. 13), so eq. (12) gives
+    nu_mix = nu / sqrt(1 + rho_s / rho_l) = nu / sqrt(2), and every density factor of the
+    two-phase terms is 1 / rho_l; any term that treated the phases differently beyond that
+    would show as a difference. Against the one-phase run at nu itself the fronts differ by the
+    viscosity alone (measured at d0 = 0.008: 0.28 d0 with paper, 1.45 d0 at t = 0.12 s with
+    enhanced), which is the model, not the two-phase discretisation."""
     d0 = 0.008
-    common = [f"d0={d0}", "t_end=0.4", "output.snapshot_times_s=[]"]
-    one = _run(tmp_path, "config/scenes/dam_break.yaml", "one", common)
+    nu_mix = 1.0e-6 / np.sqrt(1.0 + 1000.0 / 1000.0)  # eq. (12) at c = 1, rho_s = rho_l
+    common = [f"d0={d0}", "t_end=0.4", "output.snapshot_times_s=[0.0, 0.4]", f"scheme={scheme}"]
+    one = _run(tmp_path, "config/scenes/dam_break.yaml", "one",
+               common + [f"physics.liquid.kinematic_viscosity_m2_s={float(nu_mix)!r}"])
     two = _run(tmp_path, "config/scenes/dam_break.yaml", "two",
                common + ["fluid.0.phase=solid", "physics.solid.density_kg_m3=1000"])
-    assert root_attrs(two)["particle_counts"]["solid"] > 0
-    front_one = open_group(one, "gauges").x_front.values
-    front_two = open_group(two, "gauges").x_front.values
-    assert len(front_one) == len(front_two) == 41
-    gap = float(np.nanmax(np.abs(front_one - front_two)))
-    print(f"equal densities: largest surge-front difference from the one-phase run {gap / d0:.2f} d0")
-    assert gap <= d0
+    counts = root_attrs(two)["particle_counts"]
+    assert counts["solid"] > 0 and counts.get("liquid", 0) == 0
+    for group, names in (("gauges", ("x_front", "eta")), ("diagnostics", ("dt", "iterations"))):
+        a, b = open_group(one, group), open_group(two, group)
+        for name in names:
+            assert a[name].shape == b[name].shape and a[name].shape[0] > 0, (group, name)
+            assert np.array_equal(a[name].values, b[name].values, equal_nan=True), (group, name)
+    a, b = open_group(one, "snapshots"), open_group(two, "snapshots")
+    assert np.all(b.kind.values[-1][a.kind.values[-1] == KIND_LIQUID] == KIND_SOLID)
+    for name in ("x", "z", "u", "w", "p"):
+        assert np.array_equal(a[name].values[-1], b[name].values[-1]), name
     for store in (one, two):
         assert_conserved(open_group(store, "diagnostics"), root_attrs(store)["particle_counts"])
 
