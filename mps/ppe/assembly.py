@@ -52,9 +52,9 @@ def _pair_inverse_density(rho, kind, i, j):
 
 
 @njit(cache=True)
-def number_rows(kind, is_surface, order, row_of):
+def number_rows(kind, is_surface, row_order, row_of):
     """row_of[i] = PPE row of particle i, -1 if it has none; returns the row count. Rows are
-    numbered in ``order``, a permutation of the particles. The stepper passes the neighbour
+    numbered in ``row_order``, a permutation of the particles. The stepper passes the neighbour
     list's cell order (:class:`mps.neighbors.NeighborList`: cells one d0 wide centred on the
     lattice sites, column by column), i.e. lattice order: a row's ~12 neighbours then split ~6 below and ~6 above the
     diagonal, which the fixed-width halves of the solvers' finest level (:func:`mps.ppe.formats._ell_halves`) are
@@ -64,8 +64,8 @@ def number_rows(kind, is_surface, order, row_of):
     for i in range(kind.shape[0]):
         row_of[i] = -1
     m = 0
-    for q in range(order.shape[0]):
-        i = order[q]
+    for q in range(row_order.shape[0]):
+        i = row_order[q]
         if kind[i] != KIND_DUMMY and not is_surface[i]:
             row_of[i] = m
             m += 1
@@ -73,9 +73,10 @@ def number_rows(kind, is_surface, order, row_of):
 
 
 @njit(cache=True, parallel=True)
-def _row_sizes(x, z, kind, row_of, nbr, count, re, row_size):
+def _row_sizes(order, x, z, kind, row_of, nbr, count, re, row_size):
     re2 = re * re
-    for i in prange(x.shape[0]):
+    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = order[q]
         r = row_of[i]
         if r < 0:
             continue
@@ -88,9 +89,10 @@ def _row_sizes(x, z, kind, row_of, nbr, count, re, row_size):
 
 
 @njit(cache=True, parallel=True)
-def _fill_rows(x, z, kind, rho, source, row_of, nbr, count, re, lap_coef, compressibility,
+def _fill_rows(order, x, z, kind, rho, source, row_of, nbr, count, re, lap_coef, compressibility,
                indptr, indices, data, b, particle_of_row):
-    for i in prange(x.shape[0]):
+    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = order[q]
         r = row_of[i]
         if r < 0:
             continue
@@ -116,10 +118,11 @@ def _fill_rows(x, z, kind, rho, source, row_of, nbr, count, re, lap_coef, compre
 
 
 @njit(cache=True, parallel=True)
-def _split_sizes_pairs(kind, row_of, pair_j, pair_w, pair_count, lower, upper):
+def _split_sizes_pairs(order, kind, row_of, pair_j, pair_w, pair_count, lower, upper):
     """Per row: how many off-diagonal entries of ``_fill_split_pairs`` fall below (column <
     row) and above the diagonal."""
-    for i in prange(kind.shape[0]):
+    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = order[q]
         r = row_of[i]
         if r < 0:
             continue
@@ -147,14 +150,15 @@ def _split_prefix(lower, upper, m, ptr, mid):
 
 
 @njit(cache=True, parallel=True)
-def _fill_split_pairs(kind, rho, source, row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
+def _fill_split_pairs(order, kind, rho, source, row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
                       ptr, mid, col, val, diag, b, particle_of_row):
     """``_fill_rows`` with the weights w_ij of the PND pair list (same pairs, same order, same
     values), straight into split CSR: the entries A_ij = -c f_ij w_ij of row i with column <
     row go to [ptr, mid), the others to [mid, ptr + 1), each part in pair order, A_ii =
     c sum_j f_ij w_ij (+ kappa) to diag: exactly what ``_split_csr`` makes of the CSR of
     ``_fill_rows``."""
-    for i in prange(kind.shape[0]):
+    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = order[q]
         r = row_of[i]
         if r < 0:
             continue
@@ -263,29 +267,34 @@ class PPEAssembler:
         self.index_order = np.arange(n, dtype=np.int64)
 
     def assemble(self, x, z, kind, rho, source, is_surface, nbr, count, re, lap_coef,
-                 compressibility=0.0, order=None) -> PPESystem:
-        """Rows of the non-dummy, non-surface particles, numbered in ``order`` (default: by
+                 compressibility=0.0, row_order=None, visit=None) -> PPESystem:
+        """Rows of the non-dummy, non-surface particles, numbered in ``row_order`` (default: by
         particle index; see :func:`number_rows`); ``source`` is b per particle
-        (:mod:`mps.terms.source`); ``compressibility`` (kappa/dt^2) is added to the diagonal."""
-        m = number_rows(kind, is_surface, self.index_order if order is None else order, self.row_of)
-        _row_sizes(x, z, kind, self.row_of, nbr, count, re, self.row_size)
+        (:mod:`mps.terms.source`); ``compressibility`` (kappa/dt^2) is added to the diagonal.
+        ``visit``: the order in which the parallel loops take the particles
+        (:func:`mps.terms.balanced_order`; default by index); it changes no value."""
+        row_order = self.index_order if row_order is None else row_order
+        visit = self.index_order if visit is None else visit
+        m = number_rows(kind, is_surface, row_order, self.row_of)
+        _row_sizes(visit, x, z, kind, self.row_of, nbr, count, re, self.row_size)
         nnz = _prefix(self.row_size, m, self.indptr)
         if nnz > len(self.data):
             self.indices = np.empty(int(nnz * 1.3), dtype=np.int64)
             self.data = np.empty(int(nnz * 1.3))
-        _fill_rows(x, z, kind, rho, source, self.row_of, nbr, count, re, lap_coef, compressibility,
+        _fill_rows(visit, x, z, kind, rho, source, self.row_of, nbr, count, re, lap_coef, compressibility,
                    self.indptr, self.indices, self.data, self.b, self.particle_of_row)
         return PPESystem(self.indptr[: m + 1], self.indices[:nnz], self.data[:nnz], self.b[:m],
                          self.particle_of_row[:m])
 
     def assemble_pairs(self, kind, rho, source, is_surface, pair_j, pair_w, pair_count, lap_coef,
-                       compressibility=0.0, order=None) -> PPESystem:
+                       compressibility=0.0, row_order=None, visit=None) -> PPESystem:
         """:meth:`assemble` from the PND pair list of :func:`mps.terms.density.pnd_and_pairs`
         (weights for re = re_pnd, so only when the PPE radius is re_pnd): the same system,
         assembled straight into the split CSR of the numba solvers (no CSR pass, no
         conversion; a solver that wants the CSR gets it built on first access,
         :class:`PPESystem`)."""
-        order = self.index_order if order is None else order
+        row_order = self.index_order if row_order is None else row_order
+        visit = self.index_order if visit is None else visit
         if not hasattr(self, "s_ptr"):  # split-CSR buffers, on the first pair assembly
             n = len(self.row_of)
             self.s_ptr = np.empty(n + 1, dtype=np.int32)
@@ -295,13 +304,13 @@ class PPEAssembler:
             self.s_diag = np.empty(n)
             self.s_col = np.empty(0, dtype=np.int32)
             self.s_val = np.empty(0)
-        m = number_rows(kind, is_surface, order, self.row_of)
-        _split_sizes_pairs(kind, self.row_of, pair_j, pair_w, pair_count, self.s_lower, self.s_upper)
+        m = number_rows(kind, is_surface, row_order, self.row_of)
+        _split_sizes_pairs(visit, kind, self.row_of, pair_j, pair_w, pair_count, self.s_lower, self.s_upper)
         off = _split_prefix(self.s_lower, self.s_upper, m, self.s_ptr, self.s_mid)
         if off + 1 > len(self.s_val):
             self.s_col = np.empty(int(off * 1.3) + 1, dtype=np.int32)
             self.s_val = np.empty(int(off * 1.3) + 1)
-        _fill_split_pairs(kind, rho, source, self.row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
+        _fill_split_pairs(visit, kind, rho, source, self.row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
                           self.s_ptr, self.s_mid, self.s_col, self.s_val, self.s_diag, self.b, self.particle_of_row)
         split = (self.s_ptr[: m + 1], self.s_mid[:m], self.s_col[: max(off, 1)], self.s_val[: max(off, 1)],
                  self.s_diag[:m])

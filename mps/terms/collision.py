@@ -21,9 +21,10 @@ RESTITUTION = 0.2  # coefficient of restitution e
 
 
 @njit(cache=True, parallel=True)
-def collision_impulse(x, z, u, w, kind, rho, nbr, count, distance, restitution, du, dw):
+def collision_impulse(order, x, z, u, w, kind, rho, nbr, count, distance, restitution, du, dw):
     d2max = distance * distance
-    for i in prange(x.shape[0]):
+    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = order[q]
         du[i] = 0.0
         dw[i] = 0.0
         if kind[i] > KIND_SOLID:

@@ -19,9 +19,10 @@ from mps.weight import R2_MARGIN, weight
 
 
 @njit(cache=True, parallel=True)
-def viscous_acceleration(x, z, u, w, kind, nbr, count, re, lap_coef, nu, au, aw):
+def viscous_acceleration(order, x, z, u, w, kind, nbr, count, re, lap_coef, nu, au, aw):
     r2_cut = re * re * (1.0 + R2_MARGIN)
-    for i in prange(x.shape[0]):
+    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = order[q]
         if kind[i] > KIND_SOLID:
             continue
         su = 0.0

@@ -60,7 +60,7 @@ def test_interior_surface_counts_flagged_fluid_with_a_full_neighbourhood():
     nl = NeighborList(s.n, prm.re_max, skin=0.5 * prm.d0, box=sim.bounds.box, lattice=prm.d0)
     nl.ensure_valid(s.x, s.z)
     pairs = PairList(s.n)
-    pairs.fill(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, s.n_star)
+    pairs.fill(nl.order, s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, s.n_star)
     full = SURFACE_COUNT_RATIO * prm.neighbours0
     liquid = np.nonzero(s.kind == KIND_LIQUID)[0]
     flags = np.zeros(s.n, dtype=np.bool_)

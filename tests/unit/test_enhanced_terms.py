@@ -34,14 +34,14 @@ def _pairs(x, z, kind):
     nl = neighbour_list(x, z, c.re)
     pl = PairList(len(x))
     n = np.zeros_like(x)
-    pl.fill(x, z, kind, nl.nbr, nl.count, c.re, n)
+    pl.fill(nl.order, x, z, kind, nl.nbr, nl.count, c.re, n)
     return c, nl, pl
 
 
 def _hl(x, z, kind, phi, coef):
-    c, _, pl = _pairs(x, z, kind)
+    c, nl, pl = _pairs(x, z, kind)
     f = np.zeros_like(pl.w)
-    hl_pair_weights(x, z, pl.j, pl.w, pl.count, c.re, f)
+    hl_pair_weights(nl.order, x, z, pl.j, pl.w, pl.count, c.re, f)
     lap = np.zeros_like(x)
     for i in range(len(x)):
         k = pl.count[i]
@@ -65,16 +65,16 @@ def test_hl_laplacian_exact_on_quadratic_fields():
 
 def test_hs_divergence_exact_on_linear_velocity():
     x, z, kind = square_lattice(15, D0)
-    c, _, pl = _pairs(x, z, kind)
+    c, nl, pl = _pairs(x, z, kind)
     kappa = hl_lattice_sum(RE_D0)
     u = 0.3 * x - 1.2 * z + 0.1
     w = 2.0 * x + 0.5 * z
     div = np.zeros_like(x)
-    hs_divergence_pairs(x, z, u, w, kind, pl.j, pl.w, pl.count, c.re, D0_DIM / kappa, div)
+    hs_divergence_pairs(nl.order, x, z, u, w, kind, pl.j, pl.w, pl.count, c.re, D0_DIM / kappa, div)
     inner = interior(x, z, 3 * D0)
     np.testing.assert_allclose(div[inner], 0.8, rtol=1e-9)
     # 1/n0 instead: 1.42 of the divergence
-    hs_divergence_pairs(x, z, u, w, kind, pl.j, pl.w, pl.count, c.re, 1.0 / c.n0, div)
+    hs_divergence_pairs(nl.order, x, z, u, w, kind, pl.j, pl.w, pl.count, c.re, 1.0 / c.n0, div)
     np.testing.assert_allclose(div[inner] / 0.8, kappa / (D0_DIM * c.n0), rtol=1e-9)
     assert kappa / (D0_DIM * c.n0) == pytest.approx(1.417, abs=1e-3)
     # the source: compression (div < 0) gives b > 0, i.e. a positive pressure
@@ -108,12 +108,12 @@ def test_cmps_pair_forces_cancel(use_min):
     x, z, kind, rng = _random_cloud(3)
     rho = np.where(rng.uniform(size=x.shape) < 0.5, 1000.0, 2650.0)
     p = rng.uniform(0.0, 3000.0, x.shape)
-    c, _, pl = _pairs(x, z, kind)
+    c, nl, pl = _pairs(x, z, kind)
     p_hat = np.zeros_like(x)
     if use_min:
-        neighbourhood_minimum(x, z, p, kind, pl.j, pl.count, c.re, p_hat)
+        neighbourhood_minimum(nl.order, x, z, p, kind, pl.j, pl.count, c.re, p_hat)
     ax, az = np.zeros_like(x), np.zeros_like(x)
-    cmps_gradient_pairs(x, z, p, p_hat, kind, rho, pl.j, pl.w, pl.count, D0_DIM, c.n0,
+    cmps_gradient_pairs(nl.order, x, z, p, p_hat, kind, rho, pl.j, pl.w, pl.count, D0_DIM, c.n0,
                         False, 0.5, 9.81, False, True, ax, az)
     scale = np.abs(rho * ax).sum()
     assert scale > 0.0
@@ -121,25 +121,26 @@ def test_cmps_pair_forces_cancel(use_min):
     assert abs(np.sum(rho * az)) < 1e-12 * scale
     # the standard eq. (5) with p_min does not conserve it on the same cloud
     from mps.terms.pressure_gradient import pressure_gradient_pairs
-    pressure_gradient_pairs(x, z, p, kind, rho, pl.j, pl.w, pl.count, c.re, D0_DIM / c.n0, True, False, ax, az)
+    pressure_gradient_pairs(nl.order, x, z, p, kind, rho, pl.j, pl.w, pl.count, c.re, D0_DIM / c.n0, True, False,
+                            ax, az)
     assert abs(np.sum(rho * ax)) > 1e-3 * np.abs(rho * ax).sum()
 
 
 def test_cmps_linear_field_zero_reference_exact_neighbour_min_zero():
     x, z, kind = square_lattice(17, D0)
-    c, _, pl = _pairs(x, z, kind)
+    c, nl, pl = _pairs(x, z, kind)
     gx, gz = 1500.0, -9810.0
     p = 2.0e4 + gx * x + gz * z
     rho = np.full_like(x, 1000.0)
     ax, az = np.zeros_like(x), np.zeros_like(x)
     inner = interior(x, z, 5 * D0)
-    cmps_gradient_pairs(x, z, p, np.zeros_like(x), kind, rho, pl.j, pl.w, pl.count, D0_DIM, c.n0,
+    cmps_gradient_pairs(nl.order, x, z, p, np.zeros_like(x), kind, rho, pl.j, pl.w, pl.count, D0_DIM, c.n0,
                         False, 0.5, 9.81, False, True, ax, az)
     np.testing.assert_allclose(ax[inner], -gx / 1000.0, rtol=1e-9)
     np.testing.assert_allclose(az[inner], -gz / 1000.0, rtol=1e-9)
     p_hat = np.zeros_like(x)
-    neighbourhood_minimum(x, z, p, kind, pl.j, pl.count, c.re, p_hat)
-    cmps_gradient_pairs(x, z, p, p_hat, kind, rho, pl.j, pl.w, pl.count, D0_DIM, c.n0,
+    neighbourhood_minimum(nl.order, x, z, p, kind, pl.j, pl.count, c.re, p_hat)
+    cmps_gradient_pairs(nl.order, x, z, p, p_hat, kind, rho, pl.j, pl.w, pl.count, D0_DIM, c.n0,
                         False, 0.5, 9.81, False, True, ax, az)
     assert np.abs(ax[inner]).max() < 1e-9 * abs(gx) / 1000.0 * 1e3
     assert np.abs(az[inner]).max() < 1e-9 * abs(gz) / 1000.0 * 1e3
@@ -147,7 +148,7 @@ def test_cmps_linear_field_zero_reference_exact_neighbour_min_zero():
 
 def test_corrective_matrix_exact_on_linear_field_of_a_disordered_cloud():
     x, z, kind, _ = _random_cloud(7, n_side=17, jitter=0.25)
-    c, _, pl = _pairs(x, z, kind)
+    c, nl, pl = _pairs(x, z, kind)
     gx, gz = 1500.0, -9810.0
     p = 2.0e4 + gx * x + gz * z
     rho = np.full_like(x, 1000.0)
@@ -160,7 +161,7 @@ def test_corrective_matrix_exact_on_linear_field_of_a_disordered_cloud():
     for correct in (False, True):
         for i in np.nonzero(inner)[0][:40]:
             q = p - p[i]  # p_i = 0 at the evaluation point: the bracket is exactly p_j - p_i
-            cmps_gradient_pairs(x, z, q, np.zeros_like(x), kind, rho, pl.j, pl.w, pl.count, D0_DIM, c.n0,
+            cmps_gradient_pairs(nl.order, x, z, q, np.zeros_like(x), kind, rho, pl.j, pl.w, pl.count, D0_DIM, c.n0,
                                 correct, 0.5, 9.81, False, True, ax, az)
             errs.setdefault(correct, []).append(max(abs(ax[i] + gx / 1000.0), abs(az[i] + gz / 1000.0)))
     assert max(errs[True]) < 1e-9 * abs(gz)
@@ -177,7 +178,7 @@ def test_ds_pushes_an_approaching_pair_apart_and_conserves_momentum():
     nl = neighbour_list(x, z, 2.1 * D0)
     du, dw = np.zeros(2), np.zeros(2)
     dt, dist = 1e-3, 0.9 * D0
-    dynamic_stabilization(x, z, u, w, kind, rho, nl.nbr, nl.count, dist, dt, du, dw)
+    dynamic_stabilization(nl.order, x, z, u, w, kind, rho, nl.nbr, nl.count, dist, dt, du, dw)
     assert np.sum(rho * du) == pytest.approx(0.0, abs=1e-12)
     assert np.sum(rho * dw) == pytest.approx(0.0, abs=1e-12)
     assert du[0] < 0.0 < du[1]  # apart along the line of centres
@@ -186,7 +187,7 @@ def test_ds_pushes_an_approaching_pair_apart_and_conserves_momentum():
     assert sep == pytest.approx((dist - 0.6 * D0) / dt, rel=1e-12)
     # a pair already separating fast enough is left alone
     u2 = np.array([-3.0, 3.0])  # separating at 6 m/s > (d_DS - r)/dt = 3 m/s
-    dynamic_stabilization(x, z, u2, np.zeros(2), kind, rho, nl.nbr, nl.count, dist, dt, du, dw)
+    dynamic_stabilization(nl.order, x, z, u2, np.zeros(2), kind, rho, nl.nbr, nl.count, dist, dt, du, dw)
     assert np.all(du == 0.0) and np.all(dw == 0.0)
 
 
@@ -196,7 +197,7 @@ def test_ds_leaves_a_lattice_at_rest_untouched_and_walls_do_not_move():
     nl = neighbour_list(x, z, 2.1 * D0)
     u, w = np.zeros_like(x), np.zeros_like(x)
     du, dw = np.ones_like(x), np.ones_like(x)
-    dynamic_stabilization(x, z, u, w, kind, np.full_like(x, 1000.0), nl.nbr, nl.count, 0.9 * D0, 1e-3, du, dw)
+    dynamic_stabilization(nl.order, x, z, u, w, kind, np.full_like(x, 1000.0), nl.nbr, nl.count, 0.9 * D0, 1e-3, du, dw)
     assert np.all(du == 0.0) and np.all(dw == 0.0)
 
 

@@ -29,7 +29,7 @@ def test_pnd_next_to_slope_matches_bulk_landslide(d0):
     c = lattice_constants(scene["kernel"]["re_pnd"], d0)
     nl = neighbour_list(p.x, p.z, c.re)
     n = np.zeros(len(p))
-    particle_number_density(p.x, p.z, p.kind, nl.nbr, nl.count, c.re, n)
+    particle_number_density(nl.order, p.x, p.z, p.kind, nl.nbr, nl.count, c.re, n)
     x_toe = layout.reference_points["toe"]
     fluid = p.kind <= KIND_SOLID
     slope = np.array([[layout.wall[1, 0], layout.wall[1, 1]], [layout.wall[2, 0], layout.wall[2, 1]]])

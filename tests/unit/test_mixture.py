@@ -27,10 +27,10 @@ def test_fused_kernel_equals_mixture_viscosity_then_viscous_term():
     nl = neighbour_list(x, z, RE)
     lap_coef, ratio = 2.0 * 2 / (30.0 * 1e-4), 2.65
     nu_ref, au_ref, aw_ref = np.full(x.shape, NU), np.zeros(x.shape), np.zeros(x.shape)
-    mixture_viscosity(x, z, kind, nl.nbr, nl.count, RE, NU, ratio, nu_ref)
-    viscous_acceleration(x, z, u, w, kind, nl.nbr, nl.count, RE, lap_coef, nu_ref, au_ref, aw_ref)
+    mixture_viscosity(nl.order, x, z, kind, nl.nbr, nl.count, RE, NU, ratio, nu_ref)
+    viscous_acceleration(nl.order, x, z, u, w, kind, nl.nbr, nl.count, RE, lap_coef, nu_ref, au_ref, aw_ref)
     nu_new, au_new, aw_new = np.full(x.shape, NU), np.zeros(x.shape), np.zeros(x.shape)
-    mixture_viscous_acceleration(x, z, u, w, kind, nl.nbr, nl.count, RE, lap_coef, NU, ratio,
+    mixture_viscous_acceleration(nl.order, x, z, u, w, kind, nl.nbr, nl.count, RE, lap_coef, NU, ratio,
                                  nu_new, au_new, aw_new)
     fluid = kind <= KIND_SOLID
     assert np.array_equal(nu_ref[fluid], nu_new[fluid])

@@ -32,7 +32,7 @@ def _laplacian(field_u, field_w, re_d0):
     u, w = field_u(x, z), field_w(x, z)
     au, aw = np.zeros_like(x), np.zeros_like(x)
     lap_coef = 2.0 * D0_DIM / (c.lambda0 * c.n0)
-    viscous_acceleration(x, z, u, w, kind, nl.nbr, nl.count, c.re, lap_coef, np.ones_like(x), au, aw)
+    viscous_acceleration(nl.order, x, z, u, w, kind, nl.nbr, nl.count, c.re, lap_coef, np.ones_like(x), au, aw)
     inner = interior(x, z, np.ceil(re_d0) * D0)
     assert inner.sum() >= 25
     return au[inner], aw[inner], x[inner], z[inner], c, nl
@@ -63,7 +63,7 @@ def test_laplacian_with_lambda_of_another_radius_is_not_exact():
     u = x**2 + z**2
     au, aw = np.zeros_like(x), np.zeros_like(x)
     wrong = 2.0 * D0_DIM / (c31.lambda0 * c21.n0)
-    viscous_acceleration(x, z, u, u, kind, nl.nbr, nl.count, c21.re, wrong, np.ones_like(x), au, aw)
+    viscous_acceleration(nl.order, x, z, u, u, kind, nl.nbr, nl.count, c21.re, wrong, np.ones_like(x), au, aw)
     inner = interior(x, z, 3 * D0)
     assert np.all(np.abs(au[inner] / 4.0 - 1.0) > 0.1)
 
@@ -73,7 +73,7 @@ def test_pnd_of_lattice_interior_equals_n0():
     c = lattice_constants(2.1, D0)
     nl = neighbour_list(x, z, c.re)
     n = np.zeros_like(x)
-    particle_number_density(x, z, kind, nl.nbr, nl.count, c.re, n)
+    particle_number_density(nl.order, x, z, kind, nl.nbr, nl.count, c.re, n)
     inner = interior(x, z, 3 * D0)
     np.testing.assert_allclose(n[inner], c.n0, rtol=1e-12)
     edge = ~interior(x, z, 0.5 * D0)
@@ -90,7 +90,7 @@ def test_pressure_gradient_exact_on_linear_field(use_min, rho):
     p = 2.0e4 + gx * x + gz * z
     dens = np.full_like(x, rho)
     ax, az = np.zeros_like(x), np.zeros_like(x)
-    pressure_gradient_acceleration(x, z, p, kind, dens, nl.nbr, nl.count, c.re, D0_DIM / c.n0, use_min,
+    pressure_gradient_acceleration(nl.order, x, z, p, kind, dens, nl.nbr, nl.count, c.re, D0_DIM / c.n0, use_min,
                                    False, ax, az)
     inner = interior(x, z, 3 * D0)
     # a = -grad p / rho (eq. 5): round-off tolerance
@@ -98,7 +98,7 @@ def test_pressure_gradient_exact_on_linear_field(use_min, rho):
     np.testing.assert_allclose(az[inner], -gz / rho, rtol=1e-9)
     # the hydrostatic case: p = rho g (h - z) gives a = +g upward, which cancels gravity
     p = rho * 9.81 * (1.0 - z)
-    pressure_gradient_acceleration(x, z, p, kind, dens, nl.nbr, nl.count, c.re, D0_DIM / c.n0, use_min,
+    pressure_gradient_acceleration(nl.order, x, z, p, kind, dens, nl.nbr, nl.count, c.re, D0_DIM / c.n0, use_min,
                                    False, ax, az)
     np.testing.assert_allclose(az[inner], 9.81, rtol=1e-9)
     assert np.abs(ax[inner]).max() < 1e-9

@@ -23,7 +23,7 @@ def system():
     nl = sim.stepper.neighbors
     nl.build(s.x, s.z)
     n = np.zeros(s.n)
-    particle_number_density(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n)
+    particle_number_density(nl.order, s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n)
     surf = np.zeros(s.n, dtype=np.bool_)
     surface_by_pnd(n, s.kind, prm.beta * prm.n0, surf)
     b = np.zeros(s.n)

@@ -45,10 +45,10 @@ def test_pair_list_gives_the_reference_pnd_ppe_and_gradient_bit_for_bit(moving):
     s, prm, st = moving
     nl = st.neighbors
     n_ref = np.empty(s.n)
-    particle_number_density(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_ref)
+    particle_number_density(nl.order, s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_ref)
     pl = PairList(s.n, nl.nbr.shape[1])
     n_new = np.empty(s.n)
-    pl.fill(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_new)
+    pl.fill(nl.order, s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_new)
     assert np.array_equal(n_ref, n_new)
     surf = np.zeros(s.n, dtype=np.bool_)
     surface_by_pnd(n_ref, s.kind, prm.beta * prm.n0, surf)
@@ -67,9 +67,9 @@ def test_pair_list_gives_the_reference_pnd_ppe_and_gradient_bit_for_bit(moving):
         for pairwise in (True, False):
             a_ref = np.zeros((2, s.n))
             a_new = np.zeros((2, s.n))
-            pressure_gradient_acceleration(s.x, s.z, s.p, s.kind, s.rho, nl.nbr, nl.count, prm.re_pnd,
+            pressure_gradient_acceleration(nl.order, s.x, s.z, s.p, s.kind, s.rho, nl.nbr, nl.count, prm.re_pnd,
                                            prm.grad_coef, use_min, pairwise, a_ref[0], a_ref[1])
-            pressure_gradient_pairs(s.x, s.z, s.p, s.kind, s.rho, pl.j, pl.w, pl.count, prm.re_pnd,
+            pressure_gradient_pairs(nl.order, s.x, s.z, s.p, s.kind, s.rho, pl.j, pl.w, pl.count, prm.re_pnd,
                                     prm.grad_coef, use_min, pairwise, a_new[0], a_new[1])
             assert np.array_equal(a_ref, a_new)
 
@@ -81,8 +81,8 @@ def test_pair_list_too_narrow_widens_and_gives_the_same_pairs(moving):
     nl = st.neighbors
     wide, narrow = PairList(s.n, nl.nbr.shape[1]), PairList(s.n, 4)
     n_wide, n_narrow = np.empty(s.n), np.empty(s.n)
-    wide.fill(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_wide)
-    narrow.fill(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_narrow)
+    wide.fill(nl.order, s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_wide)
+    narrow.fill(nl.order, s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_narrow)
     assert wide.count.max() > 4 and narrow.widenings == 1 and wide.widenings == 0
     assert narrow.j.shape == nl.nbr.shape
     assert np.array_equal(n_wide, n_narrow) and np.array_equal(wide.count, narrow.count)
@@ -90,20 +90,20 @@ def test_pair_list_too_narrow_widens_and_gives_the_same_pairs(moving):
         c = wide.count[i]
         assert np.array_equal(wide.j[i, :c], narrow.j[i, :c]) and np.array_equal(wide.w[i, :c], narrow.w[i, :c])
     default = PairList(s.n)  # the stepper's width holds these pairs without widening
-    default.fill(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_narrow)
+    default.fill(nl.order, s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_narrow)
     assert default.widenings == 0 and np.array_equal(default.count, wide.count)
 
 
 def _pnd_ppe(s, prm, nl, order):
     pl = PairList(s.n, nl.nbr.shape[1])
     n_star = np.empty(s.n)
-    pl.fill(s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_star)
+    pl.fill(nl.order, s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, n_star)
     surf = np.zeros(s.n, dtype=np.bool_)
     surface_by_pnd(n_star, s.kind, prm.beta * prm.n0, surf)
     b = np.empty(s.n)
     pnd_source(n_star, prm.n0, 1.0e-4, 0.2, b)
     return PPEAssembler(s.n).assemble_pairs(s.kind, s.rho, b, surf, pl.j, pl.w, pl.count, prm.lap_coef_pnd,
-                                            order=order)
+                                            row_order=order)
 
 
 def _fraction_in_ell_halves(system):
