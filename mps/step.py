@@ -110,7 +110,7 @@ class Stepper:
         self.n_k = np.zeros(n) if self.ecs else None
         self.div_k = np.zeros(n) if self.ecs else None
         self.stage_seconds: dict[str, float] = {}  # wall time per stage, summed over steps
-        self.order = balanced_order(state.kind)  # how the kernels' parallel loops take the particles
+        self.visit = balanced_order(state.kind)  # how the kernels' parallel loops take the particles
 
     def max_dt(self, s: State) -> float:
         """Largest step the scheme's explicit terms allow beyond eq. (4): with the ``cmps``
@@ -141,20 +141,20 @@ class Stepper:
         one keeps them as neighbours. Their other arrays keep the state they left with."""
         s.kind[particles] = KIND_EXCLUDED
         self.neighbors.stale = True
-        self.order = balanced_order(s.kind)
+        self.visit = balanced_order(s.kind)
 
     def prime(self, s: State) -> None:
         """PND and surface flags of the initial state (for the t = 0 snapshot)."""
         prm, nl = self.params, self.neighbors
         nl.ensure_valid(s.x, s.z, s.kind)
-        particle_number_density(self.order, s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, s.n_star)
+        particle_number_density(self.visit, s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, s.n_star)
         self._surface(s)
 
     def _surface(self, s: State) -> None:
         """Free-surface flags from n* (eq. 15, or the two-criterion test of the scheme)."""
         prm, nl = self.params, self.neighbors
         if self.two_criteria_surface:
-            surface_by_pnd_and_count(self.order, s.x, s.z, s.n_star, s.kind, nl.nbr, nl.count, prm.re_pnd,
+            surface_by_pnd_and_count(self.visit, s.x, s.z, s.n_star, s.kind, nl.nbr, nl.count, prm.re_pnd,
                                      prm.beta * prm.n0, SURFACE_COUNT_RATIO * prm.neighbours0, s.is_surface)
         else:
             surface_by_pnd(s.n_star, s.kind, prm.beta * prm.n0, s.is_surface)
@@ -168,16 +168,16 @@ class Stepper:
         nl.ensure_valid(s.x, s.z, s.kind)
         clock.lap("neighbors")
         if self.ecs:  # n^k and <div u>^k of the error-compensating source, at the start of the step
-            pnd_and_hs_divergence(self.order, s.x, s.z, s.u, s.w, s.kind, nl.nbr, nl.count, prm.re_pnd, self.hs_coef,
+            pnd_and_hs_divergence(self.visit, s.x, s.z, s.u, s.w, s.kind, nl.nbr, nl.count, prm.re_pnd, self.hs_coef,
                                   self.n_k, self.div_k)
             clock.lap("ecs_level_k")
         if prm.has_viscosity:
             if prm.has_solid:  # eqs. (12)-(14): nu_mix from the local concentration, and eq. (11), one pass
-                mixture_viscous_acceleration(self.order, s.x, s.z, s.u, s.w, s.kind, nl.nbr, nl.count, prm.re_lap,
+                mixture_viscous_acceleration(self.visit, s.x, s.z, s.u, s.w, s.kind, nl.nbr, nl.count, prm.re_lap,
                                              prm.lap_coef_visc, prm.nu, prm.rho_solid / prm.rho_liquid, s.nu,
                                              s.ax, s.az)
             else:
-                viscous_acceleration(self.order, s.x, s.z, s.u, s.w, s.kind, nl.nbr, nl.count, prm.re_lap,
+                viscous_acceleration(self.visit, s.x, s.z, s.u, s.w, s.kind, nl.nbr, nl.count, prm.re_lap,
                                      prm.lap_coef_visc, s.nu, s.ax, s.az)
             explicit_predictor(s.x, s.z, s.u, s.w, s.kind, s.ax, s.az, 0.0, -prm.gravity, dt)
         else:
@@ -186,7 +186,7 @@ class Stepper:
 
         if self.collide and not self.ds:  # keep close pairs from clustering before the PND is taken
             nl.ensure_valid(s.x, s.z, s.kind)
-            collision_impulse(self.order, s.x, s.z, s.u, s.w, s.kind, s.rho, nl.nbr, nl.count,
+            collision_impulse(self.visit, s.x, s.z, s.u, s.w, s.kind, s.rho, nl.nbr, nl.count,
                               COLLISION_DISTANCE_D0 * prm.d0, RESTITUTION, s.ax, s.az)
             apply_collision(s.x, s.z, s.u, s.w, s.kind, s.ax, s.az, dt)
             clock.lap("collision")
@@ -195,18 +195,18 @@ class Stepper:
         nl.ensure_valid(s.x, s.z, s.kind)
         clock.lap("neighbors")
         pl = self.pairs  # PND (eq. 10) + the pairs within re_pnd, reused up to eq. (5)
-        pl.fill(self.order, s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, s.n_star)
+        pl.fill(self.visit, s.x, s.z, s.kind, nl.nbr, nl.count, prm.re_pnd, s.n_star)
         self._surface(s)
         clock.lap("pnd_surface")
         if self.hs:
-            hs_divergence_pairs(self.order, s.x, s.z, s.u, s.w, s.kind, pl.j, pl.w, pl.count, prm.re_pnd, self.hs_coef,
+            hs_divergence_pairs(self.visit, s.x, s.z, s.u, s.w, s.kind, pl.j, pl.w, pl.count, prm.re_pnd, self.hs_coef,
                                 s.div_u)
             if self.ecs:
                 ecs_source(s.div_u, s.n_star, self.n_k, self.div_k, prm.n0, dt, self.inv_tau, s.source)
             else:
                 hs_source(s.div_u, s.n_star, prm.n0, dt, self.inv_tau, s.source)
         elif self.mixed_source:
-            velocity_divergence(self.order, s.x, s.z, s.u, s.w, s.kind, nl.nbr, nl.count, prm.re_pnd, prm.grad_coef,
+            velocity_divergence(self.visit, s.x, s.z, s.u, s.w, s.kind, nl.nbr, nl.count, prm.re_pnd, prm.grad_coef,
                                 s.div_u)
             mixed_source(s.n_star, s.div_u, prm.n0, dt, prm.scheme.mixed_gamma, s.source)
         else:
@@ -214,15 +214,15 @@ class Stepper:
         if self.hl:
             if self.pair_f.shape != pl.w.shape:
                 self.pair_f = np.zeros(pl.w.shape)
-            hl_pair_weights(self.order, s.x, s.z, pl.j, pl.w, pl.count, prm.re_pnd, self.pair_f)
+            hl_pair_weights(self.visit, s.x, s.z, pl.j, pl.w, pl.count, prm.re_pnd, self.pair_f)
             system = self.ppe.assemble_pairs(s.kind, s.rho, s.source, s.is_surface, pl.j, self.pair_f, pl.count,
-                                             self.lap_coef_ppe, row_order=nl.order, visit=self.order)
+                                             self.lap_coef_ppe, row_order=nl.order, visit=self.visit)
         elif self.ppe_on_pairs:
             system = self.ppe.assemble_pairs(s.kind, s.rho, s.source, s.is_surface, pl.j, pl.w, pl.count,
-                                             self.lap_coef_ppe, row_order=nl.order, visit=self.order)
+                                             self.lap_coef_ppe, row_order=nl.order, visit=self.visit)
         else:
             system = self.ppe.assemble(s.x, s.z, s.kind, s.rho, s.source, s.is_surface, nl.nbr, nl.count,
-                                       self.re_ppe, self.lap_coef_ppe, row_order=nl.order, visit=self.order)
+                                       self.re_ppe, self.lap_coef_ppe, row_order=nl.order, visit=self.visit)
         x0 = s.p[system.particle_of_row]  # warm start from the previous pressure
         clock.lap("ppe_assembly")
         sol, iterations, residual = self.solve(system, x0, prm.rtol, prm.max_iterations)
@@ -233,18 +233,18 @@ class Stepper:
         sch = prm.scheme
         if self.cmps or self.correct_gradient:  # eq. 5 with the corrective matrix: the same kernel, p_j - p^_i
             if self.cmps_min or not self.cmps:
-                neighbourhood_minimum(self.order, s.x, s.z, s.p, s.kind, pl.j, pl.count, prm.re_pnd, self.p_hat)
-            cmps_gradient_pairs(self.order, s.x, s.z, s.p, self.p_hat, s.kind, s.rho, pl.j, pl.w, pl.count, D0_DIM,
+                neighbourhood_minimum(self.visit, s.x, s.z, s.p, s.kind, pl.j, pl.count, prm.re_pnd, self.p_hat)
+            cmps_gradient_pairs(self.visit, s.x, s.z, s.p, self.p_hat, s.kind, s.rho, pl.j, pl.w, pl.count, D0_DIM,
                                 prm.n0, self.correct_gradient, sch.correction_min_det, prm.gravity, self.cmps_dummy,
                                 self.cmps, s.ax, s.az)
         else:
-            pressure_gradient_pairs(self.order, s.x, s.z, s.p, s.kind, s.rho, pl.j, pl.w, pl.count, prm.re_pnd,
+            pressure_gradient_pairs(self.visit, s.x, s.z, s.p, s.kind, s.rho, pl.j, pl.w, pl.count, prm.re_pnd,
                                     prm.grad_coef, self.use_min, self.pairwise, s.ax, s.az)
         pressure_correction(s.x, s.z, s.u, s.w, s.kind, s.ax, s.az, dt)
         clock.lap("gradient_correction")
         if self.ds:  # dynamic stabilization at the end of the step (mps.terms.stabilization)
             nl.ensure_valid(s.x, s.z, s.kind)
-            dynamic_stabilization(self.order, s.x, s.z, s.u, s.w, s.kind, s.rho, nl.nbr, nl.count,
+            dynamic_stabilization(self.visit, s.x, s.z, s.u, s.w, s.kind, s.rho, nl.nbr, nl.count,
                                   prm.scheme.ds_distance * prm.d0, dt, s.ax, s.az)
             apply_collision(s.x, s.z, s.u, s.w, s.kind, s.ax, s.az, dt)
             clock.lap("dynamic_stabilization")

@@ -73,10 +73,10 @@ def number_rows(kind, is_surface, row_order, row_of):
 
 
 @njit(cache=True, parallel=True)
-def _row_sizes(order, x, z, kind, row_of, nbr, count, re, row_size):
+def _row_sizes(visit, x, z, kind, row_of, nbr, count, re, row_size):
     re2 = re * re
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         r = row_of[i]
         if r < 0:
             continue
@@ -89,10 +89,10 @@ def _row_sizes(order, x, z, kind, row_of, nbr, count, re, row_size):
 
 
 @njit(cache=True, parallel=True)
-def _fill_rows(order, x, z, kind, rho, source, row_of, nbr, count, re, lap_coef, compressibility,
+def _fill_rows(visit, x, z, kind, rho, source, row_of, nbr, count, re, lap_coef, compressibility,
                indptr, indices, data, b, particle_of_row):
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         r = row_of[i]
         if r < 0:
             continue
@@ -118,11 +118,11 @@ def _fill_rows(order, x, z, kind, rho, source, row_of, nbr, count, re, lap_coef,
 
 
 @njit(cache=True, parallel=True)
-def _split_sizes_pairs(order, kind, row_of, pair_j, pair_w, pair_count, lower, upper):
+def _split_sizes_pairs(visit, kind, row_of, pair_j, pair_w, pair_count, lower, upper):
     """Per row: how many off-diagonal entries of ``_fill_split_pairs`` fall below (column <
     row) and above the diagonal."""
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         r = row_of[i]
         if r < 0:
             continue
@@ -150,15 +150,15 @@ def _split_prefix(lower, upper, m, ptr, mid):
 
 
 @njit(cache=True, parallel=True)
-def _fill_split_pairs(order, kind, rho, source, row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
+def _fill_split_pairs(visit, kind, rho, source, row_of, pair_j, pair_w, pair_count, lap_coef, compressibility,
                       ptr, mid, col, val, diag, b, particle_of_row):
     """``_fill_rows`` with the weights w_ij of the PND pair list (same pairs, same order, same
     values), straight into split CSR: the entries A_ij = -c f_ij w_ij of row i with column <
     row go to [ptr, mid), the others to [mid, ptr + 1), each part in pair order, A_ii =
     c sum_j f_ij w_ij (+ kappa) to diag: exactly what ``_split_csr`` makes of the CSR of
     ``_fill_rows``."""
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         r = row_of[i]
         if r < 0:
             continue

@@ -59,12 +59,12 @@ from mps import KIND_DUMMY, KIND_SOLID
 
 
 @njit(cache=True, parallel=True)
-def neighbourhood_minimum(order, x, z, p, kind, pair_j, pair_count, re, p_hat):
+def neighbourhood_minimum(visit, x, z, p, kind, pair_j, pair_count, re, p_hat):
     """p^_i = min(p_i, min_j p_j) over non-dummy pairs with |r_ij|^2 < re^2 (every non-dummy i:
     fluid and pressure walls); dummies get p^ = 0 (never read)."""
     re2 = re * re
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         if kind[i] == KIND_DUMMY:
             p_hat[i] = 0.0
             continue
@@ -88,7 +88,7 @@ def _inverse_2x2(mxx, mxz, mzz, min_det):
 
 
 @njit(cache=True, parallel=True)
-def cmps_gradient_pairs(order, x, z, p, p_hat, kind, rho, pair_j, pair_w, pair_count, dim, n0, correct,
+def cmps_gradient_pairs(visit, x, z, p, p_hat, kind, rho, pair_j, pair_w, pair_count, dim, n0, correct,
                         min_det_fraction, gravity, dummy_pressure, symmetric, ax, az):
     """a_i = -(1/rho_i) <grad p>_i of CMPS (Khayyer & Gotoh 2008) over the PND pair
     list (``pair_w`` = w_ij, r_e = re_pnd), fluid particles only; with ``correct`` the
@@ -96,8 +96,8 @@ def cmps_gradient_pairs(order, x, z, p, p_hat, kind, rho, pair_j, pair_w, pair_c
     ``dummy_pressure``: dummies are partners with the hydrostatic extrapolation of p_i (|g| =
     ``gravity``, along -z); else they are skipped."""
     min_det = min_det_fraction / (dim * dim)
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         if kind[i] > KIND_SOLID:
             continue
         xi = x[i]

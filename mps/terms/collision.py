@@ -21,10 +21,10 @@ RESTITUTION = 0.2  # coefficient of restitution e
 
 
 @njit(cache=True, parallel=True)
-def collision_impulse(order, x, z, u, w, kind, rho, nbr, count, distance, restitution, du, dw):
+def collision_impulse(visit, x, z, u, w, kind, rho, nbr, count, distance, restitution, du, dw):
     d2max = distance * distance
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         du[i] = 0.0
         dw[i] = 0.0
         if kind[i] > KIND_SOLID:

@@ -19,9 +19,9 @@ from mps.weight import R2_MARGIN, weight
 
 
 @njit(cache=True, parallel=True)
-def particle_number_density(order, x, z, kind, nbr, count, re, n_out):
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+def particle_number_density(visit, x, z, kind, nbr, count, re, n_out):
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         if kind[i] == KIND_DUMMY:
             n_out[i] = 0.0
             continue
@@ -33,7 +33,7 @@ def particle_number_density(order, x, z, kind, nbr, count, re, n_out):
 
 
 @njit(cache=True, parallel=True)
-def pnd_and_pairs(order, x, z, kind, nbr, count, re, n_out, pair_j, pair_w, pair_count):
+def pnd_and_pairs(visit, x, z, kind, nbr, count, re, n_out, pair_j, pair_w, pair_count):
     """eq. (10) n_i = sum_j w(|r_ij|) as ``particle_number_density``, plus the pair list of
     particle i: ``pair_j[i, :pair_count[i]]`` the neighbours with w_ij > 0 or |r_ij|^2 < re^2
     (neighbour-list order), ``pair_w`` their weights w_ij (eq. 9). Dummies get n = 0 and no
@@ -43,8 +43,8 @@ def pnd_and_pairs(order, x, z, kind, nbr, count, re, n_out, pair_j, pair_w, pair
     re2 = re * re
     r2_cut = re2 * (1.0 + R2_MARGIN)
     width = pair_j.shape[1]
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         if kind[i] == KIND_DUMMY:
             n_out[i] = 0.0
             pair_count[i] = 0
@@ -87,12 +87,12 @@ class PairList:
         self.count = np.zeros(n, dtype=np.int32)
         self.widenings = 0  # fills that overflowed (diagnostics)
 
-    def fill(self, order, x, z, kind, nbr, count, re, n_out) -> None:
+    def fill(self, visit, x, z, kind, nbr, count, re, n_out) -> None:
         """n_out = PND (eq. 10) and the pairs within re, from the neighbour list (nbr, count;
-        ``order``: its :attr:`mps.neighbors.NeighborList.order`)."""
-        pnd_and_pairs(order, x, z, kind, nbr, count, re, n_out, self.j, self.w, self.count)
+        ``visit``: :func:`mps.terms.balanced_order`)."""
+        pnd_and_pairs(visit, x, z, kind, nbr, count, re, n_out, self.j, self.w, self.count)
         if self.count.max(initial=0) > self.j.shape[1]:
             self.widenings += 1
             self.j = np.empty(nbr.shape, dtype=np.int32)
             self.w = np.empty(nbr.shape)
-            pnd_and_pairs(order, x, z, kind, nbr, count, re, n_out, self.j, self.w, self.count)
+            pnd_and_pairs(visit, x, z, kind, nbr, count, re, n_out, self.j, self.w, self.count)

@@ -14,9 +14,9 @@ from mps.weight import weight
 
 
 @njit(cache=True, parallel=True)
-def velocity_divergence(order, x, z, u, w, kind, nbr, count, re, div_coef, out):
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+def velocity_divergence(visit, x, z, u, w, kind, nbr, count, re, div_coef, out):
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         if kind[i] == KIND_DUMMY:
             out[i] = 0.0
             continue

@@ -82,11 +82,11 @@ def hl_weight(r, re):
 
 
 @njit(cache=True, parallel=True)
-def hl_pair_weights(order, x, z, pair_j, pair_w, pair_count, re, pair_f):
+def hl_pair_weights(visit, x, z, pair_j, pair_w, pair_count, re, pair_f):
     """pair_f[i, k] = r_e / |r_ij|^3 for every PND pair with w_ij > 0 (0 otherwise): the
     weights of the HL Laplacian on the same pairs, for :meth:`mps.ppe.assembly.PPEAssembler.assemble_pairs`."""
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         for k in range(pair_count[i]):
             if pair_w[i, k] > 0.0:
                 j = pair_j[i, k]
@@ -96,11 +96,11 @@ def hl_pair_weights(order, x, z, pair_j, pair_w, pair_count, re, pair_f):
 
 
 @njit(cache=True, parallel=True)
-def hs_divergence_pairs(order, x, z, u, w, kind, pair_j, pair_w, pair_count, re, coef, out):
+def hs_divergence_pairs(visit, x, z, u, w, kind, pair_j, pair_w, pair_count, re, coef, out):
     """<div u>_i = c_HS sum_j r_e (r_ij . u_ij) / |r_ij|^3 over the PND pairs (all kinds of
     partner; walls and dummies have u = 0). Dummies get 0."""
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         if kind[i] == KIND_DUMMY:
             out[i] = 0.0
             continue
@@ -117,12 +117,12 @@ def hs_divergence_pairs(order, x, z, u, w, kind, pair_j, pair_w, pair_count, re,
 
 
 @njit(cache=True, parallel=True)
-def pnd_and_hs_divergence(order, x, z, u, w, kind, nbr, count, re, coef, n_out, div_out):
+def pnd_and_hs_divergence(visit, x, z, u, w, kind, nbr, count, re, coef, n_out, div_out):
     """n_i (eq. 10) and the HS <div u>_i at the same positions, from the neighbour list: the
     time-level-k quantities of ECS (before the explicit stage)."""
     r2_cut = re * re * (1.0 + R2_MARGIN)
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         if kind[i] == KIND_DUMMY:
             n_out[i] = 0.0
             div_out[i] = 0.0

@@ -16,10 +16,10 @@ from mps.weight import R2_MARGIN, weight
 
 
 @njit(cache=True, parallel=True)
-def mixture_viscosity(order, x, z, kind, nbr, count, re, nu, density_ratio, nu_out):
+def mixture_viscosity(visit, x, z, kind, nbr, count, re, nu, density_ratio, nu_out):
     r2_cut = re * re * (1.0 + R2_MARGIN)
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         if kind[i] > KIND_SOLID:
             continue
         solid = 0.0
@@ -40,7 +40,7 @@ def mixture_viscosity(order, x, z, kind, nbr, count, re, nu, density_ratio, nu_o
 
 
 @njit(cache=True, parallel=True)
-def mixture_viscous_acceleration(order, x, z, u, w, kind, nbr, count, re, lap_coef, nu, density_ratio, nu_out, au, aw):
+def mixture_viscous_acceleration(visit, x, z, u, w, kind, nbr, count, re, lap_coef, nu, density_ratio, nu_out, au, aw):
     """``mixture_viscosity`` and :func:`mps.terms.viscosity.viscous_acceleration` in one pass
     over the neighbours (both use re_lap at the same positions, and eq. 11 at particle i needs
     only its own nu_mix,i). The step calls this one; the two separate kernels are its
@@ -52,8 +52,8 @@ def mixture_viscous_acceleration(order, x, z, u, w, kind, nbr, count, re, lap_co
 
     Same sums in the same order as the two kernels: bit-identical nu_out, au, aw."""
     r2_cut = re * re * (1.0 + R2_MARGIN)
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         if kind[i] > KIND_SOLID:
             continue
         solid = 0.0

@@ -36,9 +36,9 @@ from mps.weight import weight
 
 
 @njit(cache=True, parallel=True)
-def pressure_gradient_acceleration(order, x, z, p, kind, rho, nbr, count, re, grad_coef, use_min, pairwise, ax, az):
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+def pressure_gradient_acceleration(visit, x, z, p, kind, rho, nbr, count, re, grad_coef, use_min, pairwise, ax, az):
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         if kind[i] > KIND_SOLID:
             continue
         p_ref = p[i]
@@ -70,13 +70,13 @@ def pressure_gradient_acceleration(order, x, z, p, kind, rho, nbr, count, re, gr
 
 
 @njit(cache=True, parallel=True)
-def pressure_gradient_pairs(order, x, z, p, kind, rho, pair_j, pair_w, pair_count, re, grad_coef, use_min, pairwise,
+def pressure_gradient_pairs(visit, x, z, p, kind, rho, pair_j, pair_w, pair_count, re, grad_coef, use_min, pairwise,
                             ax, az):
     """eq. (5) as ``pressure_gradient_acceleration``, over the PND pairs: ``pair_j[i, :pair_count[i]]``
     are the neighbours within re (r^2 < re^2 or w > 0) and ``pair_w`` their weights w_ij."""
     re2 = re * re
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         if kind[i] > KIND_SOLID:
             continue
         xi = x[i]

@@ -44,11 +44,11 @@ def ds_velocity_jump(dx, dz, du, dw, distance, dt):
 
 
 @njit(cache=True, parallel=True)
-def dynamic_stabilization(order, x, z, u, w, kind, rho, nbr, count, distance, dt, du_out, dw_out):
+def dynamic_stabilization(visit, x, z, u, w, kind, rho, nbr, count, distance, dt, du_out, dw_out):
     """du_out, dw_out = sum over pairs of the DS velocity changes of fluid particle i (0 for
     walls and dummies); apply with :func:`mps.terms.collision.apply_collision`."""
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         du_out[i] = 0.0
         dw_out[i] = 0.0
         if kind[i] > KIND_SOLID:

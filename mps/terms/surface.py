@@ -16,7 +16,7 @@ def surface_by_pnd(n_star, kind, threshold, is_surface):
 
 
 @njit(cache=True, parallel=True)
-def surface_by_pnd_and_count(order, x, z, n_star, kind, nbr, count, re, threshold, count_threshold, is_surface):
+def surface_by_pnd_and_count(visit, x, z, n_star, kind, nbr, count, re, threshold, count_threshold, is_surface):
     """Two criteria: n*_i < beta n0 AND fewer than ``count_threshold`` neighbours within re.
 
     An interior particle whose PND dips in a disordered neighbourhood still has its full
@@ -24,8 +24,8 @@ def surface_by_pnd_and_count(order, x, z, n_star, kind, nbr, count, re, threshol
     ``count_threshold`` = 0.85 N0 with N0 the neighbour count of the lattice (12 for 2.1 d0).
     """
     re2 = re * re
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         flagged = kind[i] != KIND_DUMMY and n_star[i] < threshold
         if flagged:
             c = 0

@@ -19,10 +19,10 @@ from mps.weight import R2_MARGIN, weight
 
 
 @njit(cache=True, parallel=True)
-def viscous_acceleration(order, x, z, u, w, kind, nbr, count, re, lap_coef, nu, au, aw):
+def viscous_acceleration(visit, x, z, u, w, kind, nbr, count, re, lap_coef, nu, au, aw):
     r2_cut = re * re * (1.0 + R2_MARGIN)
-    for q in prange(order.shape[0]):  # the threads' shares: mps.terms.balanced_order
-        i = order[q]
+    for q in prange(visit.shape[0]):  # the threads' shares: mps.terms.balanced_order
+        i = visit[q]
         if kind[i] > KIND_SOLID:
             continue
         su = 0.0

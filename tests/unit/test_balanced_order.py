@@ -34,7 +34,7 @@ def test_balanced_order_is_a_permutation_with_the_fluid_in_every_stretch():
 
 @pytest.mark.parametrize("scheme", ["paper", "enhanced"])
 def test_the_visiting_order_changes_no_bit_of_a_run(scheme):
-    """The landslide at d0 = 0.03, 120 steps, with the kernels' order replaced by a random
+    """The landslide at d0 = 0.03, 120 steps, with the kernels' visiting order replaced by a random
     permutation: every array of the state is the same bits as with the balanced order."""
     sim = setup(load_scene(scene_path("landslide"), ["d0=0.03", f"scheme={scheme}"]))
     s, prm = sim.state, sim.params
@@ -43,7 +43,7 @@ def test_the_visiting_order_changes_no_bit_of_a_run(scheme):
     for state, order in ((s, None), (s_other, np.random.default_rng(3).permutation(s.n))):
         st = Stepper(state, prm, sim.bounds.box)
         if order is not None:
-            st.order = order.astype(np.int64)
+            st.visit = order.astype(np.int64)
         fluid = state.kind <= KIND_SOLID
         for _ in range(120):
             st.step(state, courant_dt(float(np.sqrt((state.u[fluid] ** 2 + state.w[fluid] ** 2).max())), prm))
