@@ -3,9 +3,9 @@
 Every kernel takes arrays and scalars only, writes into preallocated outputs, never raises,
 allocates or does I/O. Pair loops run over the neighbour list and filter by their own r_e.
 
-The kernels with a neighbour loop visit the particles in ``visit`` (``for q in prange(n):
-i = visit[q]``; :func:`balanced_order`). Each particle's result is computed alone, so the
-order changes no bit of it; it decides only which thread computes which particle.
+The kernels with a neighbour loop take the particles in the order ``visit`` (``for q in
+prange(n): i = visit[q]``; :func:`balanced_order`). Each particle's result is computed alone,
+so the order changes no bit of it; it decides only which thread computes which particle.
 """
 
 import numpy as np
