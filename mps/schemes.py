@@ -132,7 +132,7 @@ SCHEMES: dict[str, Scheme] = {
     "paper": Scheme(name="paper"),
     "stabilized": Scheme(name="stabilized", source_term="mixed", surface="pnd_and_count"),
     "enhanced": Scheme(name="enhanced", gradient_correction="matrix", ppe_laplacian="hl", source_term="ecs",
-                       collision="ds", ds_distance=0.7, surface="pnd_and_count"),
+                       collision="ds", ds_distance=0.6, surface="pnd_and_count"),
 }
 
 
