@@ -23,20 +23,22 @@ REFERENCE = REPO / "reference"
 G = 9.81
 
 
-# The longest files first (serial, warm numba cache: the long-wave runs, two at d0 = 0.005 one
-# after the other in its worker, ~3 min each; the pipeline with its targets animations,
-# sensitivity and readings ~7 min, the ensemble target ~4.5 min, studies ~3 min, restart ~60 s,
-# cli ~35 s, two-phase ~30 s; the other files take seconds; the pipeline files
+# The longest files first (serial, warm numba cache: the enhanced long wave's fifteen runs at
+# d0 = 0.01, ~9 min; the long-wave runs, two at d0 = 0.005 one after the other in its worker,
+# ~3 min each; the pipeline with its targets animations, sensitivity and readings ~7 min, the
+# enhanced dam break's ten runs ~6 min, the ensemble target ~4.5 min, studies ~3 min, restart
+# ~60 s, cli ~35 s, two-phase ~30 s; the other files take seconds; the pipeline files
 # run snakemake with one core, so a worker is one process at a time). `make test`'s
 # two workers (--dist loadfile --no-loadscope-reorder) take files in this order: the long-wave
-# file holds one worker while the other runs the rest, and the short files fill in at the end
+# files hold one worker each, then the rest, and the short files fill in at the end
 # instead of one long file running alone while the other worker idles.
 SLOW_FILES_FIRST = (
+    "tests/validation/test_enhanced_long_wave.py",
     "tests/validation/test_long_wave_celerity.py",
     "tests/pipeline/test_pipeline.py",
+    "tests/validation/test_enhanced_dam_break.py",
     "tests/pipeline/test_ensemble.py",
     "tests/pipeline/test_studies.py",
-    "tests/validation/test_enhanced_long_wave.py",
     "tests/integration/test_restart.py",
     "tests/integration/test_cli.py",
     "tests/validation/test_two_phase.py",

@@ -8,11 +8,11 @@ alpha_dt: ``time.dt_max_s = 0.002`` as in the stability study (config/config.yam
 
 Asserted: the mean within 2% at every alpha_dt in {0.025, 0.05, 0.1, 0.2}; the noise below 0.03
 at every alpha_dt and at 0.025 at most 1.5 times the noise at 0.2 plus 0.01 (a bound on growth,
-not a claim of none: measured 0.013 at 0.025 against 0.007 at 0.2, where ``paper`` goes from
+not a claim of none: measured 0.016 at 0.025 against 0.007 at 0.2, where ``paper`` goes from
 0.17 at 0.1 to 0.34 at 0.025); at the scene's own step the noise at most half of the ``paper``
-scheme's. Measured: means 1.009 / 1.006 / 1.006 / 1.006 and noise 0.013 / 0.007 / 0.007 /
-0.007 for alpha_dt = 0.025 / 0.05 / 0.1 / 0.2; at the scene's step (dt_max = 1 ms) 1.002 with
-noise 0.009 against ``paper``'s 1.012 with 0.109 (docs/notes/enhanced_scheme.md).
+scheme's. Measured: means 1.009 / 1.008 / 1.008 / 1.008 and noise 0.016 / 0.007 / 0.007 /
+0.007 for alpha_dt = 0.025 / 0.05 / 0.1 / 0.2; at the scene's step (dt_max = 1 ms) 1.005 with
+noise 0.014 against ``paper``'s 1.012 with 0.109 (docs/notes/enhanced_scheme.md).
 No particle leaves the tank. About 1,000-1,100 steps of 1,000 particles per run.
 """
 

@@ -2,7 +2,7 @@
 within 3% of the layered rho g dz.
 
 Protocol of tests/validation/test_two_phase.py (top and bottom sediment rows, 501 snapshots over
-the last second). Measured: top 0.979 (noise 0.015), bottom 1.007 (noise 0.007);
+the last second). Measured: top 0.983 (noise 0.019), bottom 1.007 (noise 0.009);
 ``paper`` 1.034 (0.158) and 1.027 (0.076) (docs/notes/enhanced_scheme.md).
 """
 

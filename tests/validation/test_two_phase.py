@@ -76,8 +76,8 @@ def test_equal_densities_reproduce_single_phase_dam_break(tmp_path, scheme):
     nu_mix = nu / sqrt(1 + rho_s / rho_l) = nu / sqrt(2), and every density factor of the
     two-phase terms is 1 / rho_l; any term that treated the phases differently beyond that
     would show as a difference. Against the one-phase run at nu itself the fronts differ by the
-    viscosity alone (measured at d0 = 0.008: 0.28 d0 with paper, 1.45 d0 at t = 0.12 s with
-    enhanced), which is the model, not the two-phase discretisation."""
+    viscosity alone (measured at d0 = 0.008: 0.28 d0 with paper, 1.09 d0 with enhanced as the
+    tip reaches the far wall), which is the model, not the two-phase discretisation."""
     d0 = 0.008
     nu_mix = 1.0e-6 / np.sqrt(1.0 + 1000.0 / 1000.0)  # eq. (12) at c = 1, rho_s = rho_l
     common = [f"d0={d0}", "t_end=0.4", "output.snapshot_times_s=[0.0, 0.4]", f"scheme={scheme}"]
