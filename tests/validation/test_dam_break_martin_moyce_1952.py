@@ -29,9 +29,10 @@ def _reference():
     return ref["T"].to_numpy(), ref["Z"].to_numpy()
 
 
-def _front(d0):
+def _front(d0, overrides=()):
+    """The surge front Z(T) of the dam break at d0 (scene overrides appended), and the run."""
     t_end = 2.8 / np.sqrt(2 * G / L)  # T up to 2.8
-    sim = simulate("dam_break", [f"d0={d0}", f"t_end={t_end:.4f}", "output.snapshot_times_s=[]"])
+    sim = simulate("dam_break", [f"d0={d0}", f"t_end={t_end:.4f}", "output.snapshot_times_s=[]", *overrides])
     rec = sim.recorder
     T = np.asarray(rec.times) * np.sqrt(2 * G / L)
     Z = np.asarray(rec.front) / L

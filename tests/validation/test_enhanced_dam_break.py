@@ -18,24 +18,20 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.conftest import G, assert_conserved, simulate
+from tests.conftest import assert_conserved
+from tests.validation.test_dam_break_martin_moyce_1952 import _front
 
-L = 0.146
 T_CHECK = (0.5, 1.0, 1.5, 2.0, 2.5)
 SEEDS = (0, 1, 2, 3, 4)  # 0: the lattice start
 D0S = (0.004, 0.002)
 
 
 def _front_at_checks(d0: float, seed: int) -> np.ndarray:
-    t_end = 2.8 / np.sqrt(2 * G / L)  # T up to 2.8
-    overrides = [f"d0={d0}", f"t_end={t_end:.4f}", "output.snapshot_times_s=[]", "scheme=enhanced"]
+    overrides = ["scheme=enhanced"]
     if seed:
         overrides += ["start.jitter_d0=0.1", f"start.seed={seed}"]
-    sim = simulate("dam_break", overrides)
+    T, Z, sim = _front(d0, overrides)
     assert_conserved(sim.diagnostics, sim.counts)
-    T = np.asarray(sim.recorder.times) * np.sqrt(2 * G / L)
-    Z = np.asarray(sim.recorder.front) / L
-    assert np.all(np.isfinite(Z))
     return np.interp(T_CHECK, T, Z)
 
 
