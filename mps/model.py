@@ -35,6 +35,7 @@ class Params:
     lambda0_lap: float
     alpha_dt: float
     dt_max: float
+    even_steps_to_output: bool  # time.steps_to_output = even (mps.model.step_to_output)
     beta: float
     solver: str
     rtol: float
@@ -87,6 +88,7 @@ def params_from_scene(scene: dict, kinds: np.ndarray) -> Params:
         lambda0_lap=lap.lambda0,
         alpha_dt=scene["time"]["alpha_dt"],
         dt_max=scene["time"]["dt_max_s"],
+        even_steps_to_output=scene["time"]["steps_to_output"] == "even",
         beta=scene["free_surface"]["beta"],
         solver=scene["solver"]["method"],
         rtol=scene["solver"]["rtol"],
@@ -165,4 +167,29 @@ def courant_dt(v_max: float, params: Params) -> float:
     if v_max <= 0.0 or not math.isfinite(v_max):
         return params.dt_max
     return min(params.alpha_dt * params.d0 / v_max, params.dt_max)
+
+
+def step_to_output(dt: float, remaining: float, even: bool, eps: float = 1e-9) -> float:
+    """The step to take when ``remaining`` seconds are left to the next output time and eq. (4)
+    allows ``dt``; the output time is always met exactly.
+
+    ``halve``: dt itself; the time left when it is at most dt; half the time left when it is
+    under 1.5 dt (no sliver of a step). The last one or two steps before every output are then
+    0.5-1 dt, and a state recorded there follows a shortened step: a pressure that answers the
+    change of step (the PND source goes as 1/dt^2, the PND relaxation of HS/ECS as 1/dt) is
+    sampled off its running value (docs/notes/enhanced_scheme.md §1).
+
+    ``even``: the time left split into the fewest equal steps no longer than dt, so the steps
+    up to an output change only with eq. (4) itself. A time left of n dt to within ``eps`` is
+    n steps of dt, the last one the time left, as ``halve`` takes them (a fixed step that
+    divides the output interval gives the same bits in both modes)."""
+    if dt >= remaining - eps:
+        return remaining
+    if even:
+        if abs(remaining - round(remaining / dt) * dt) <= eps:
+            return dt
+        return remaining / math.ceil(remaining / dt)
+    if 1.5 * dt > remaining:
+        return 0.5 * remaining
+    return dt
 

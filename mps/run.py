@@ -25,7 +25,7 @@ from mps.checks import BlowUp, Bounds, default_max_speed, fluid_watch, interior_
 from mps.errors import SceneError
 from mps.geometry import Particles, WallGrid, build_particles
 from mps.layouts import Layout
-from mps.model import Params, State, courant_dt, make_state, params_from_scene, re_max_of_scene
+from mps.model import Params, State, courant_dt, make_state, params_from_scene, re_max_of_scene, step_to_output
 from mps.output import (
     DIAGNOSTICS,
     EXCLUDED_FIELDS,
@@ -230,12 +230,8 @@ def run(sim: Simulation, log=sys.stderr, checkpoints: Checkpoints | None = None)
     try:
         while k_event < len(events):
             t_event = events[k_event]
-            dt = min(courant_dt(v_max, prm), stepper.max_dt(s))
-            remaining = t_event - s.time
-            if dt >= remaining - eps:
-                dt = remaining
-            elif 1.5 * dt > remaining:  # no sliver of a step before an output time
-                dt = 0.5 * remaining
+            dt = step_to_output(min(courant_dt(v_max, prm), stepper.max_dt(s)), t_event - s.time,
+                                prm.even_steps_to_output, eps)
             info = stepper.step(s, dt)
             finite, v_max, outside, leaks, ratio = fluid_watch(
                 s.x, s.z, s.u, s.w, s.kind, s.n_star, prm.n0, xmin, xmax, zmin, zmax,

@@ -128,6 +128,10 @@ properties:
     properties:
       alpha_dt: {description: Courant number of eq. 4, type: number, exclusiveMinimum: 0, maximum: 2.0, default: 0.1}
       dt_max_s: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 1.0e-3}
+      steps_to_output:
+        description: "how a step lands on the next output time (gauge, snapshot, frame, t_end): halve (the eq. 4 step, the last one or two shortened to fit) or even (the time left split into equal steps no longer than the eq. 4 step); mps.model.step_to_output"
+        enum: [halve, even]
+        default: halve
   free_surface:
     type: object
     additionalProperties: false

@@ -13,7 +13,9 @@ not a claim of none: measured 0.016 at 0.025 against 0.007 at 0.2, where ``paper
 scheme's. Measured: means 1.009 / 1.008 / 1.008 / 1.008 and noise 0.016 / 0.007 / 0.007 /
 0.007 for alpha_dt = 0.025 / 0.05 / 0.1 / 0.2; at the scene's step (dt_max = 1 ms) 1.005 with
 noise 0.014 against ``paper``'s 1.012 with 0.109 (docs/notes/enhanced_scheme.md).
-No particle leaves the tank. About 1,000-1,100 steps of 1,000 particles per run.
+With ``time.steps_to_output: even`` (equal steps up to each output instead of the last one or
+two cut) the growth from alpha_dt 0.2 to 0.025 falls from 2.4x to 1.3x (medians over seeds 1-3,
+asserted below). No particle leaves the tank. About 1,000-1,100 steps of 1,000 particles per run.
 """
 
 from __future__ import annotations
@@ -77,3 +79,39 @@ def test_enhanced_noise_at_most_half_of_paper_at_the_scene_step():
     mean_p, noise_p, _ = _row_pressure("paper", [])
     print(f"scene step: enhanced {mean_e:.3f} (noise {noise_e:.3f}), paper {mean_p:.3f} (noise {noise_p:.3f})")
     assert noise_e <= 0.5 * noise_p
+
+
+SEEDS = (1, 2, 3)
+
+
+@pytest.fixture(scope="module")
+def over_seeds():
+    """(mean, noise) per (time.steps_to_output, alpha_dt, seed), the starts moved by at most
+    1e-3 d0. At alpha_dt = 0.2 the step is dt_max = 2 ms throughout, which divides the output
+    interval, so ``even`` takes the steps of ``halve`` bit for bit: one run serves both."""
+    out = {}
+    for seed in SEEDS:
+        start = ["time.dt_max_s=0.002", "gauges.interval_s=0.02", "start.jitter_d0=0.001", f"start.seed={seed}"]
+        for mode, alpha in (("halve", 0.025), ("even", 0.025), ("halve", 0.2)):
+            mean, noise, steps = _row_pressure("enhanced", start + [f"time.alpha_dt={alpha}",
+                                                                    f"time.steps_to_output={mode}"])
+            out[mode, alpha, seed] = (mean, noise)
+            print(f"enhanced still tank, seed {seed}, {mode}, alpha_dt = {alpha}: lowest row {mean:.3f}, "
+                  f"noise {noise:.4f}, {steps} steps")
+        out["even", 0.2, seed] = out["halve", 0.2, seed]
+    return out
+
+
+@pytest.mark.slow
+def test_even_steps_to_output_keep_the_noise_from_growing_as_the_step_shrinks(over_seeds):
+    """With ``halve`` the last steps before every output are cut to 0.5-1 dt and the recorded
+    pressure answers the cut (PND relaxation ~ 1/dt); ``even`` splits the time left equally.
+    Measured medians over seeds 1-3: noise 0.0181 (``halve``) and 0.0099 (``even``) at
+    alpha_dt = 0.025 against 0.0076 at 0.2; ``halve`` grows 2.4x, ``even`` 1.3x."""
+    def median(mode, alpha):
+        return float(np.median([over_seeds[mode, alpha, seed][1] for seed in SEEDS]))
+
+    assert median("even", 0.025) <= 1.6 * median("even", 0.2)
+    assert median("even", 0.025) <= 0.75 * median("halve", 0.025)
+    for seed in SEEDS:
+        assert over_seeds["even", 0.025, seed][0] == pytest.approx(1.0, abs=0.02)
