@@ -88,18 +88,25 @@ SEEDS = (1, 2, 3)
 def over_seeds():
     """(mean, noise) per (time.steps_to_output, alpha_dt, seed), the starts moved by at most
     1e-3 d0. At alpha_dt = 0.2 the step is dt_max = 2 ms throughout, which divides the output
-    interval, so ``even`` takes the steps of ``halve`` bit for bit: one run serves both."""
+    interval, so ``even`` takes the steps of ``halve`` bit for bit: one run serves both (run
+    for seed 1 as well, and checked, in the test below)."""
     out = {}
     for seed in SEEDS:
         start = ["time.dt_max_s=0.002", "gauges.interval_s=0.02", "start.jitter_d0=0.001", f"start.seed={seed}"]
-        for mode, alpha in (("halve", 0.025), ("even", 0.025), ("halve", 0.2)):
+        runs = (("halve", 0.025), ("even", 0.025), ("halve", 0.2)) + ((("even", 0.2),) if seed == 1 else ())
+        for mode, alpha in runs:
             mean, noise, steps = _row_pressure("enhanced", start + [f"time.alpha_dt={alpha}",
                                                                     f"time.steps_to_output={mode}"])
             out[mode, alpha, seed] = (mean, noise)
             print(f"enhanced still tank, seed {seed}, {mode}, alpha_dt = {alpha}: lowest row {mean:.3f}, "
                   f"noise {noise:.4f}, {steps} steps")
-        out["even", 0.2, seed] = out["halve", 0.2, seed]
+        out.setdefault(("even", 0.2, seed), out["halve", 0.2, seed])
     return out
+
+
+@pytest.mark.slow
+def test_even_takes_the_steps_of_halve_where_the_step_divides_the_output_interval(over_seeds):
+    assert over_seeds["even", 0.2, 1] == over_seeds["halve", 0.2, 1]
 
 
 @pytest.mark.slow
