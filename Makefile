@@ -9,20 +9,24 @@ STAMP := $(VENV)/.installed
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -c constraints.txt -e ".[pipeline,test]"
+	$(BIN)/pip install -q --no-compile -c constraints.txt -e ".[pipeline,test]"
 	touch $(STAMP)
 
-# the main job: the paper reproduction pipeline at full resolution (d0 = 0.01 m) on 2 cores
+# the main job: the paper reproduction pipeline at full resolution (d0 = 0.01 m) on 2 cores. The
+# engine is compiled into the numba cache first, on both cores (mps/warm.py: ~30 s on a clean
+# checkout instead of ~65 s on one core inside the first run; seconds after)
 run: $(STAMP)
+	$(BIN)/python -m mps warm
 	$(BIN)/snakemake -c2
 
 # two single-thread workers, one per core (pytest-xdist); --dist loadfile keeps a test file on one
 # worker, so a module fixture (the pipeline's DAG run, the long-wave ensemble) runs once; files go
 # out longest first (tests/conftest.py SLOW_FILES_FIRST), not by their number of tests. The
-# engine is compiled into the numba cache first (tests/warm_numba.py, ~1 min on a clean checkout,
-# seconds after): the pipeline tests' copies of the checkout then start warm
+# engine's kernels of every scheme are compiled into the numba cache first (mps/warm.py, under a
+# minute on a clean checkout, seconds after): the pipeline tests copy the checkout with its
+# caches, and a copy made from a cold cache would compile the engine again, once per copy
 test: $(STAMP)
-	NUMBA_NUM_THREADS=1 $(BIN)/python -m tests.warm_numba
+	$(BIN)/python -m mps warm --scheme paper --scheme stabilized --scheme enhanced
 	NUMBA_NUM_THREADS=1 $(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder
 
 bench: $(STAMP)

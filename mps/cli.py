@@ -75,10 +75,16 @@ def _parser() -> argparse.ArgumentParser:
     vtk.add_argument("store", help="run store (.zarr)")
     vtk.add_argument("outdir", help="output directory (<name>_<k>.vtu and <name>.pvd)")
     vtk.add_argument("--allow-incomplete", action="store_true", help="also export a failed run's store")
+    sub.add_parser("warm", add_help=False, help="compile the engine into the numba cache on both cores (mps.warm)")
     return ap
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["warm"]:  # its own options (mps.warm)
+        from mps.warm import main as warm_main
+
+        return warm_main(argv[1:])
     args = _parser().parse_args(argv)
     from mps.checks import BlowUp
     from mps.errors import SceneError
