@@ -9,7 +9,7 @@ STAMP := $(VENV)/.installed
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q --no-compile -c constraints.txt -e ".[pipeline,test]"
+	$(BIN)/pip install -q -c constraints.txt -e ".[pipeline,test]"
 	touch $(STAMP)
 
 # the main job: the paper reproduction pipeline at full resolution (d0 = 0.01 m) on 2 cores. The

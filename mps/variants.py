@@ -118,11 +118,15 @@ def pnd(points: np.ndarray, others: np.ndarray, re: float, exclude_self: bool) -
     for i, nbrs in enumerate(tree.query_ball_point(points, re)):
         if not nbrs:
             continue
-        r = np.hypot(*(others[nbrs] - points[i]).T)
-        r = r[r > (1e-9 * re if exclude_self else -1.0)]
-        r = np.maximum(r, 1e-6 * re)
-        out[i] = np.sum(re / r[r < re] - 1.0)
+        out[i] = _pnd_of_distances(np.hypot(*(others[nbrs] - points[i]).T), re, exclude_self)
     return out
+
+
+def _pnd_of_distances(r: np.ndarray, re: float, exclude_self: bool) -> float:
+    """eq. (10) of one point from its neighbours' distances ``r`` (in the order given)."""
+    r = r[r > (1e-9 * re if exclude_self else -1.0)]
+    r = np.maximum(r, 1e-6 * re)
+    return np.sum(re / r[r < re] - 1.0)
 
 
 def classify_frozen(fx: np.ndarray, fz: np.ndarray, ground_x: np.ndarray, ground_z: np.ndarray,
@@ -174,23 +178,45 @@ def _squeezed(flat: Particles, kept: np.ndarray, fx: np.ndarray, fz: np.ndarray,
     distance (0.7 d0) still left near-bed water at n/n0 up to 1.50, and the run tripped the
     PND watch (n/n0 > 2) within 9 steps. The most squeezed particle is removed one at a time
     (each removal relieves its neighbours) until none exceeds ``max_ratio``.
+
+    Each candidate's n is eq. (10) over the water still kept and the frozen set, its neighbours
+    summed in the order of their index (as :func:`pnd` sums them); a removal recomputes only
+    the candidates within r_e of the removed particle, the others' sums are unchanged.
     """
     n0 = lattice_constants(re_pnd_d0, d0).n0
     re = re_pnd_d0 * d0
     drop = np.zeros(len(flat.x), dtype=bool)
-    frozen = np.column_stack([fx, fz])
     cand = np.nonzero(kept & (flat.kind == KIND_LIQUID) & (distance_to_set(flat.x, flat.z, fx, fz) < re))[0]
     if len(cand) == 0:
         return drop
+    water = np.flatnonzero(kept)
+    pts = np.vstack([np.column_stack([flat.x[water], flat.z[water]]), np.column_stack([fx, fz])])
+    owner = np.concatenate([water, np.full(len(fx), -1)])  # particle of each point (-1: frozen)
+    xz = np.column_stack([flat.x[cand], flat.z[cand]])
+    neighbours = [np.asarray(nb, dtype=np.int64) for nb in cKDTree(pts).query_ball_point(xz, re)]  # sorted
+    distances = [np.hypot(*(pts[nb] - xz[k]).T) for k, nb in enumerate(neighbours)]
+    reaches: dict[int, list[int]] = {}  # water particle -> the candidates it is a neighbour of
+    for k, nb in enumerate(neighbours):
+        for i in owner[nb]:
+            if i >= 0:
+                reaches.setdefault(int(i), []).append(k)
+
+    def ratio_of(k: int) -> float:
+        alive = owner[neighbours[k]]
+        alive = (alive < 0) | ~drop[np.maximum(alive, 0)]
+        return _pnd_of_distances(distances[k][alive], re, exclude_self=True) / n0
+
+    ratio = np.array([ratio_of(k) for k in range(len(cand))])
     while True:
-        alive = kept & ~drop
-        pts = np.vstack([np.column_stack([flat.x[alive], flat.z[alive]]), frozen])
-        live = cand[~drop[cand]]
-        ratio = pnd(np.column_stack([flat.x[live], flat.z[live]]), pts, re, exclude_self=True) / n0
-        worst = int(np.argmax(ratio)) if len(ratio) else -1
-        if worst < 0 or ratio[worst] <= max_ratio:
+        worst = int(np.argmax(ratio))  # the first of equal maxima, as over the live candidates
+        if ratio[worst] == -np.inf or ratio[worst] <= max_ratio:
             return drop
-        drop[live[worst]] = True
+        removed = int(cand[worst])
+        drop[removed] = True
+        ratio[worst] = -np.inf
+        for k in reaches.get(removed, ()):
+            if not drop[cand[k]]:
+                ratio[k] = ratio_of(k)
 
 
 def distance_to_set(x: np.ndarray, z: np.ndarray, sx: np.ndarray, sz: np.ndarray) -> np.ndarray:

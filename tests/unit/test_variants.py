@@ -198,3 +198,33 @@ def test_column_placement_at_the_shoreline_or_above_the_toe(landslide):
     box = load_scene("config/scenes/dam_break.yaml")
     with pytest.raises(ValueError, match="reference point 'toe'"):
         column_x0(box, "still_water_toe")
+
+
+def test_squeezed_removals_are_those_of_recomputing_every_pnd_after_each():
+    """``_squeezed`` recomputes only the candidates next to a removed particle; it must remove
+    exactly the particles that recomputing eq. (10) for every candidate
+    after each removal (with :func:`pnd`) removes."""
+    from mps.variants import MAX_START_PND_RATIO, _squeezed, distance_to_set
+
+    d0 = 0.01
+    re = 2.1 * d0
+    ii, jj = np.meshgrid(np.arange(-20, 20), np.arange(-30, 0), indexing="ij")
+    x, z = ((ii + 0.5) * d0).ravel(), ((jj + 0.5) * d0).ravel()
+    water = Particles(x, z, np.zeros_like(x), np.zeros_like(x), np.zeros(len(x), np.int8))
+    rng = np.random.default_rng(5)
+    fx, fz = rng.uniform(-0.12, 0.12, 90), rng.uniform(-0.26, -0.12, 90)
+    kept = distance_to_set(x, z, fx, fz) >= 0.4 * d0
+    n0 = lattice_constants(2.1, d0).n0
+    cand = np.nonzero(kept & (distance_to_set(x, z, fx, fz) < re))[0]
+    expected = np.zeros(len(x), dtype=bool)
+    while True:
+        alive = kept & ~expected
+        pts = np.vstack([np.column_stack([x[alive], z[alive]]), np.column_stack([fx, fz])])
+        live = cand[~expected[cand]]
+        ratio = pnd(np.column_stack([x[live], z[live]]), pts, re, exclude_self=True) / n0
+        if ratio.max() <= MAX_START_PND_RATIO:
+            break
+        expected[live[int(np.argmax(ratio))]] = True
+    got = _squeezed(water, kept, fx, fz, d0, 2.1, MAX_START_PND_RATIO)
+    assert np.count_nonzero(expected) > 5
+    assert np.array_equal(got, expected)
