@@ -28,6 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mps.schemes import SCHEMES
+
 REPO = Path(__file__).resolve().parents[1]
 SCENES = REPO / "config" / "scenes"
 # a few steps of a coarse version of each scene: every kernel of a step is reached, the
@@ -35,7 +37,6 @@ SCENES = REPO / "config" / "scenes"
 SHORT = ("t_end=0.02", "output.snapshot_times_s=[0.02]")
 PART_SCENES = ({"scene": "dam_break", "sets": ("d0=0.02",)},  # part 0: single phase
                {"scene": "landslide", "sets": ("d0=0.04",)})  # part 1: two phases
-SCHEMES = ("paper", "stabilized", "enhanced")
 SMOOTHER = "gauss_seidel"  # sa_cg, every shipped scene's solver.method
 
 
@@ -80,7 +81,7 @@ def _compile_set_up():
     top[nz - 1::nz] = True
     moved = top.copy()
     moved[nz * (nx // 2) + nz - 2] = True  # one particle joins the free surface
-    solver = SACGSolver(nx * nz)
+    solver = SACGSolver(nx * nz)  # its build and refresh steps, called as its __call__ calls them
     first = _lattice_system(nx, nz, top)
     solver._build(first, *split_arrays(first))
     for surface in (moved, moved):  # refreshed, then kept as it is
@@ -89,8 +90,8 @@ def _compile_set_up():
     return solver, system
 
 
-def _solve_types(smoother: str):
-    """The numba signature of ``mps.ppe.krylov.AMG_PCG[smoother]`` as the stepper calls it:
+def _solve_types():
+    """The numba signature of every ``mps.ppe.krylov.AMG_PCG`` solve as the stepper calls it:
     (Hierarchy, b, x, rtol, max_iterations) with the field types ``build_hierarchy`` returns."""
     from numba import typeof, types
 
@@ -108,7 +109,7 @@ def _solve_types(smoother: str):
 def _compile_solve(smoother: str) -> None:
     from mps.ppe.krylov import AMG_PCG
 
-    AMG_PCG[smoother].compile(_solve_types(smoother))
+    AMG_PCG[smoother].compile(_solve_types())
 
 
 def _short_runs(part: int, schemes: list[str], tmp: Path) -> None:
@@ -149,7 +150,7 @@ def warm(schemes: list[str]) -> list[str]:
 
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m mps warm", description=__doc__.splitlines()[0])
-    ap.add_argument("--scheme", dest="schemes", action="append", choices=SCHEMES,
+    ap.add_argument("--scheme", dest="schemes", action="append", choices=sorted(SCHEMES),
                     help="compile this scheme's kernels too (repeatable; default: paper)")
     ap.add_argument("--part", type=int, choices=(0, 1), help=argparse.SUPPRESS)  # one process's share
     return ap

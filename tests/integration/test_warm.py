@@ -40,7 +40,7 @@ def test_set_up_builds_refreshes_and_its_hierarchy_has_the_solve_types():
     solver, system = _compile_set_up()
     assert (solver.builds, solver.refreshes) == (1, 1)
     assert len(solver._h.levels) >= 3
-    hierarchy, b, x, rtol, maxiter = _solve_types(SMOOTHER)
+    hierarchy, b, x, rtol, maxiter = _solve_types()
     assert typeof(solver._h) == hierarchy
     assert typeof(system.b) == b and typeof(np.zeros(system.m)) == x
 
