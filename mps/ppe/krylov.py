@@ -133,7 +133,8 @@ def _pcg(operator, preconditioner, ptr, col, val, diag, b, x, rtol, maxiter):
         if rr <= tol2 or it >= maxiter or not np.isfinite(rr):
             return it, np.sqrt(rr / bb)
         rz = _precondition_dot(preconditioner, r, z, part)
-        q[:] = z
+        for i in range(n):  # q = z (an element loop: a slice assignment compiles numba's shape-error path)
+            q[i] = z[i]
         while it < maxiter:
             it += 1
             qaq = _operator_dot(operator, q, aq, part)
