@@ -6,10 +6,13 @@ STAMP := $(VENV)/.installed
 
 .PHONY: run test bench bench-peers clean
 
+# uv installs the pinned wheels in parallel (~20 s with byte-compiling, against ~55 s for pip, on a
+# fresh clone); where uv cannot reach an index (a pip-only mirror), pip installs the same pins
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -c constraints.txt -e ".[pipeline,test]"
+	$(BIN)/pip install -q -c constraints.txt uv && \
+	  $(BIN)/uv pip install --python $(BIN)/python -q --compile-bytecode -c constraints.txt -e ".[pipeline,test]" || \
+	  { $(BIN)/pip install -q --upgrade pip && $(BIN)/pip install -q -c constraints.txt -e ".[pipeline,test]"; }
 	touch $(STAMP)
 
 # the main job: the paper reproduction pipeline at full resolution (d0 = 0.01 m) on 2 cores. The
