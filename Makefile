@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 .PHONY: run test bench bench-peers clean
 
-# uv installs the pinned wheels in parallel (~20 s with byte-compiling, against ~55 s for pip, on a
+# uv installs the pinned wheels in parallel (~22 s with byte-compiling, against ~54 s for pip, on a
 # fresh clone); where uv cannot reach an index (a pip-only mirror), pip installs the same pins
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)

@@ -4,7 +4,7 @@
 on one core before its first step (the landslide at d0 = 1 cm: ~65 s; the step kernels are
 cached per checkout, ``cache=True``). Most of it is the PPE solver, in two independent halves:
 the AMG set-up (build and refresh of a hierarchy, ~33 s) and the preconditioned CG with its
-V-cycle (~27 s). So two processes share the work:
+V-cycle (~17 s, one thread). So two processes share the work:
 
 - part 0 builds and refreshes a hierarchy on a small synthetic lattice Laplacian (the solver's
   own ``SACGSolver``, no solve), then runs a few steps of the single-phase scene (dam break);
