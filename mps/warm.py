@@ -58,8 +58,7 @@ def _lattice_system(nx: int, nz: int, surface: np.ndarray):
         nbrs = [(ix + dx) * nz + iz + dz for dx, dz in ((-1, 0), (0, -1), (0, 1), (1, 0))
                 if 0 <= ix + dx < nx and 0 <= iz + dz < nz]
         rows = sorted(int(row_of[j]) for j in nbrs if row_of[j] >= 0)
-        lower = [c for c in rows if c < r]
-        mid[r] = ptr[r] + len(lower)
+        mid[r] = ptr[r] + sum(c < r for c in rows)  # the lower half ends where the upper begins
         cols += rows
         ptr[r + 1] = ptr[r] + len(rows)
     col = np.asarray(cols, dtype=np.int32)
