@@ -16,7 +16,7 @@ time: on a shared machine it is the steadier figure of the single-thread cases (
 time spent waiting for a core), and the load average is printed too.
 
     python benchmarks/bench_step.py [--steps 60] [--threads 1,2] [--cases 0,1,2,3,4] [--quick]
-                                    [--until T] [--set solver.amg_reuse_steps=3 ...]
+                                    [--start T] [--until T] [--set solver.amg_reuse_steps=3 ...]
 """
 
 from __future__ import annotations
@@ -43,7 +43,8 @@ CASES = [  # (label, scene, overrides)
 RATIO_PAIRS = [(0, 1, "default (paper) scheme"), (3, 4, "stabilized scheme")]  # (18k case, 70k case)
 
 
-def measure(scene_path: str, overrides: list[str], steps: int, warmup: int, until: float | None = None) -> dict:
+def measure(scene_path: str, overrides: list[str], steps: int, warmup: int, until: float | None = None,
+            start: float = 0.0) -> dict:
     import numpy as np
 
     from mps.model import courant_dt
@@ -73,9 +74,13 @@ def measure(scene_path: str, overrides: list[str], steps: int, warmup: int, unti
                 churn_seconds += time.perf_counter() - t
         return its
 
+    while s.time < start:  # untimed, to the later part of a run (``--start``)
+        advance(1)
     advance(warmup)
     builds0 = getattr(stepper.solve, "builds", 0)
     refreshes0 = getattr(stepper.solve, "refreshes", 0)
+    solve_parts0 = dict(getattr(stepper.solve, "seconds", {}))
+    t_timed = float(s.time)
     stepper.stage_seconds.clear()
     t0 = time.perf_counter()
     c0 = time.process_time()
@@ -97,6 +102,9 @@ def measure(scene_path: str, overrides: list[str], steps: int, warmup: int, unti
         "amg_refreshes": getattr(stepper.solve, "refreshes", 0) - refreshes0,
         "rows_changed": float(np.mean(churn)),
         "stages_ms": {k: 1e3 * v / steps for k, v in stepper.stage_seconds.items()},
+        "solve_parts_ms": {k: 1e3 * (v - solve_parts0[k]) / steps
+                           for k, v in getattr(stepper.solve, "seconds", {}).items()},
+        "t_timed": t_timed,
         "solver": prm.solver,
     }
 
@@ -118,12 +126,15 @@ def main() -> int:
                     help="time every step after the warm-up until the simulated time reaches T s instead "
                          "of --steps steps (the whole run: 70k takes ~2x the steps of 18k to a given time, "
                          "and the later, splashing part of the run costs more per step)")
+    ap.add_argument("--start", type=float, default=0.0, metavar="T",
+                    help="run untimed until the simulated time reaches T s first, then warm up and time "
+                         "(the landslide after t = 1 s refreshes its PPE hierarchy at most steps)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="scene override added to every case (as in `python -m mps run --set`)")
     args = ap.parse_args()
     if args.child:
         case = CASES[int(args.child[0])]
-        print(json.dumps(measure(case[1], case[2] + args.set, args.steps, args.warmup, args.until)))
+        print(json.dumps(measure(case[1], case[2] + args.set, args.steps, args.warmup, args.until, args.start)))
         return 0
     threads = [int(t) for t in (args.threads or ("1" if args.quick else "1,2")).split(",")]
     cases = [0] if args.quick else range(len(CASES))
@@ -134,7 +145,8 @@ def main() -> int:
     rounds = {}  # (case, threads) -> every run, in round order
     for nt in threads:
         env = dict(os.environ, NUMBA_NUM_THREADS=str(nt))
-        extra = [a for kv in args.set for a in ("--set", kv)] + (["--until", str(args.until)] if args.until else [])
+        extra = ([a for kv in args.set for a in ("--set", kv)] + (["--until", str(args.until)] if args.until else [])
+                 + ["--start", str(args.start)])
         # round-robin: round r runs every case once, so the VM's drift (up to ~40% within
         # minutes) falls on the cases of one round alike and a ratio is taken within a round
         for _ in range(max(1, args.repeat)):
@@ -157,13 +169,18 @@ def main() -> int:
                       + " ms/step; the median run:")
             print(f"  {r['ms_per_step']:.2f} ms/step (process CPU {r['cpu_ms_per_step']:.2f}), "
                   f"{r['us_per_particle_step']:.3f} us/particle-step, {r['iterations']:.1f} PPE iterations, "
-                  f"AMG hierarchies built in {r['steps']} timed steps (to t = {r['t_end']:.4f} s): "
+                  f"AMG hierarchies built in {r['steps']} timed steps (t = {r['t_timed']:.4f} "
+                  f"to {r['t_end']:.4f} s): "
                   f"{r['amg_builds']}, refreshed: {r.get('amg_refreshes', 0)}, "
                   f"load {os.getloadavg()[0]:.2f}")
             print(f"  PPE rows changed per step (particles entering or leaving the free surface): "
                   f"{r['rows_changed']:.1f}")
             for stage, ms in sorted(r["stages_ms"].items(), key=lambda kv: -kv[1]):
                 print(f"    {stage:22s} {ms:8.3f} ms")
+                if stage == "ppe_solve" and r["solve_parts_ms"]:
+                    parts = r["solve_parts_ms"]
+                    print(f"      of which CG {parts['pcg']:.3f}, kept hierarchy refreshed or matched "
+                          f"{parts['refresh']:.3f}, hierarchies built {parts['build']:.3f} ms")
             if not r["counts"].get("solid"):
                 print("    mixture viscosity: not run (no solid particles)")
             else:

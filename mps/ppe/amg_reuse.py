@@ -14,6 +14,8 @@ time; their Galerkin rows run parallel over rows (:mod:`mps.ppe.galerkin`).
 
 from __future__ import annotations
 
+from time import perf_counter
+
 import numpy as np
 from numba import njit
 from numba.typed import List
@@ -429,6 +431,9 @@ class SACGSolver:
         self.theta, self.omega, self.max_coarse = theta, omega, max_coarse
         self.builds = 0  # hierarchies built (diagnostics)
         self.refreshes = 0  # kept hierarchies refreshed where the Dirichlet set changed (diagnostics)
+        # wall time of the solve's three parts, summed over solves (diagnostics, benchmarks/bench_step.py):
+        # building hierarchies, refreshing or matching kept ones, and the preconditioned CG itself
+        self.seconds = {"build": 0.0, "refresh": 0.0, "pcg": 0.0}
         self.reset()
 
     def reset(self) -> None:
@@ -451,6 +456,7 @@ class SACGSolver:
         self._ref = (ptr.copy(), col.copy(), system.particle_of_row.copy()) if self.refresh else None
 
     def _build(self, system, ptr, mid, col, val, diag):
+        t = perf_counter()
         h, aggs = build_hierarchy(ptr, mid, col, val, diag, self.theta, self.omega, self.max_coarse, 12)
         self.builds += 1
         self._age = 1
@@ -459,6 +465,7 @@ class SACGSolver:
         else:
             self._h = h
             self._row0 = None
+        self.seconds["build"] += perf_counter() - t
         return h
 
     def _kept(self, system, ptr, mid, col, val, diag):
@@ -482,15 +489,23 @@ class SACGSolver:
             return x, 0, 0.0
         ptr, mid, col, val, diag = split_arrays(system)
         if self._row0 is not None and self._age < self.reuse:
+            t = perf_counter()
             hier = self._kept(system, ptr, mid, col, val, diag)
             self._age += 1
-            it, res = self._amg_pcg(hier, system.b, x, rtol, max_iterations)
+            self.seconds["refresh"] += perf_counter() - t
+            it, res = self._pcg(hier, system.b, x, rtol, max_iterations)
             if res <= rtol * (1.0 + 1e-9):
                 if it > self._fresh_iterations + self.slack:  # aged: the next solve builds afresh
                     self._row0 = None
                 return x, int(it), float(res)
             x[:] = x0  # did not converge with the old hierarchy: start over with a new one
         h = self._build(system, ptr, mid, col, val, diag)
-        it, res = self._amg_pcg(h, system.b, x, rtol, max_iterations)
+        it, res = self._pcg(h, system.b, x, rtol, max_iterations)
         self._fresh_iterations = int(it)
         return x, int(it), float(res)
+
+    def _pcg(self, hierarchy, b, x, rtol, max_iterations):
+        t = perf_counter()
+        out = self._amg_pcg(hierarchy, b, x, rtol, max_iterations)
+        self.seconds["pcg"] += perf_counter() - t
+        return out

@@ -6,6 +6,7 @@ uninterrupted one."""
 from __future__ import annotations
 
 import copy
+import time
 
 import numpy as np
 import pytest
@@ -161,12 +162,20 @@ def test_reused_hierarchy_meets_rtol_and_reset_rebuilds(moving, smoother):
         _advance(st, s, prm, 1)
         st.solve = orig
         systems.append((captured["sys"], captured["x0"]))
+    wall = 0.0
     for system, x0 in systems:
+        t = time.perf_counter()
         x, it, res = solver(system, x0, 1e-8, 500)
+        wall += time.perf_counter() - t
         assert res <= 1e-8 * (1 + 1e-9)
         assert solver.builds == 1  # solves 1 and 2 reused the hierarchy of solve 0
         r = system.b - system.to_scipy() @ x
         assert np.linalg.norm(r) <= 1.01e-8 * np.linalg.norm(system.b)
+    # the solver's own clock (benchmarks/bench_step.py): one build, two kept hierarchies, three
+    # CG runs, all inside the solves' wall time
+    parts = solver.seconds
+    assert min(parts["build"], parts["refresh"], parts["pcg"]) > 0.0, parts
+    assert sum(parts.values()) <= wall, (parts, wall)
     system, x0 = systems[2]
     solver.reset()
     x_reset, it_reset, _ = solver(system, x0, 1e-8, 500)
