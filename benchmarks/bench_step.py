@@ -180,7 +180,7 @@ def main() -> int:
                 if stage == "ppe_solve" and r["solve_parts_ms"]:
                     parts = r["solve_parts_ms"]
                     print(f"      of which CG {parts['pcg']:.3f}, kept hierarchy refreshed or matched "
-                          f"{parts['refresh']:.3f}, hierarchies built {parts['build']:.3f} ms")
+                          f"{parts['kept']:.3f}, hierarchies built {parts['build']:.3f} ms")
             if not r["counts"].get("solid"):
                 print("    mixture viscosity: not run (no solid particles)")
             else:

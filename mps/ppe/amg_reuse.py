@@ -433,7 +433,7 @@ class SACGSolver:
         self.refreshes = 0  # kept hierarchies refreshed where the Dirichlet set changed (diagnostics)
         # wall time of the solve's three parts, summed over solves (diagnostics, benchmarks/bench_step.py):
         # building hierarchies, refreshing or matching kept ones, and the preconditioned CG itself
-        self.seconds = {"build": 0.0, "refresh": 0.0, "pcg": 0.0}
+        self.seconds = {"build": 0.0, "kept": 0.0, "pcg": 0.0}
         self.reset()
 
     def reset(self) -> None:
@@ -492,7 +492,7 @@ class SACGSolver:
             t = perf_counter()
             hier = self._kept(system, ptr, mid, col, val, diag)
             self._age += 1
-            self.seconds["refresh"] += perf_counter() - t
+            self.seconds["kept"] += perf_counter() - t
             it, res = self._pcg(hier, system.b, x, rtol, max_iterations)
             if res <= rtol * (1.0 + 1e-9):
                 if it > self._fresh_iterations + self.slack:  # aged: the next solve builds afresh

@@ -174,7 +174,7 @@ def test_reused_hierarchy_meets_rtol_and_reset_rebuilds(moving, smoother):
     # the solver's own clock (benchmarks/bench_step.py): one build, two kept hierarchies, three
     # CG runs, all inside the solves' wall time
     parts = solver.seconds
-    assert min(parts["build"], parts["refresh"], parts["pcg"]) > 0.0, parts
+    assert min(parts["build"], parts["kept"], parts["pcg"]) > 0.0, parts
     assert sum(parts.values()) <= wall, (parts, wall)
     system, x0 = systems[2]
     solver.reset()
