@@ -24,7 +24,7 @@ G = 9.81
 
 
 # The longest files first (serial, warm numba cache: the enhanced long wave's fifteen runs at
-# d0 = 0.01, ~9 min; the long-wave runs, two at d0 = 0.005 one after the other in its worker,
+# d0 = 0.01 and one at 0.005, ~11.5 min; the long-wave runs, two at d0 = 0.005 one after the other in its worker,
 # ~3 min each; the pipeline with its targets animations, sensitivity and readings ~7 min, the
 # enhanced dam break's ten runs ~6 min, the ensemble target ~4.5 min, studies ~3 min, restart
 # ~60 s, cli ~35 s, two-phase ~30 s; the other files take seconds; the pipeline files

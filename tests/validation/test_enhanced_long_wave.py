@@ -1,5 +1,5 @@
 """Long wave (config/scenes/long_wave.yaml) with the ``enhanced`` scheme at the scene's own
-d0 = 0.01 m, over fifteen starts (seeds 1-15).
+d0 = 0.01 m, over fifteen starts (seeds 1-15), and one start at d0 = 0.005.
 
 Protocol and measurement rule of tests/validation/test_long_wave_celerity.py (front time at half
 the leading hump's crest height, 0.09 s running mean, front speed between the 1 m and 2 m gauges
@@ -78,3 +78,26 @@ def test_enhanced_long_wave_crests_against_boussinesq(starts, gauge):
     print(f"crest at {where} / Boussinesq over seeds 1-15: {_summary(crest)}, lowest {crest.min():.3f}")
     assert np.median(crest) == pytest.approx(1.0, abs=0.10)
     assert np.all(np.abs(crest - 1.0) <= 0.20), f"seeds {[SEEDS[k] for k in np.flatnonzero(np.abs(crest - 1) > 0.2)]}"
+
+
+FINE_D0 = 0.005
+FINE_SEED = 1
+
+
+@pytest.mark.slow
+def test_enhanced_long_wave_crests_converge_at_half_the_spacing(reference_crests):
+    """At d0 = 0.005 (h/d0 = 40) one start's crests at 1 m and 2 m within 10% of the Boussinesq
+    reference and its front within 10% of c (~2.5 min on one thread). Over seeds 1-15 at this
+    d0 the crests lie at 1.012-1.057 / 0.965-1.027 of the reference and the fronts at
+    0.991-1.059 c, against 2 m crests down to 0.847 at d0 = 0.01; the ``paper`` scheme's 2 m
+    crest at d0 = 0.005 is 0.871 / 0.828 of it (seeds 1 / 2), outside the band."""
+    sim = simulate("long_wave", ["scheme=enhanced", f"d0={FINE_D0}", f"start.seed={FINE_SEED}"])
+    assert_conserved(sim.diagnostics, sim.counts)
+    rec = sim.recorder
+    t, eta = np.asarray(rec.times), np.asarray(rec.eta) - H
+    front, _, a = _speeds(t, eta, *rec.x_abs)
+    crests = np.array([_front(t, eta[:, g])[1] / reference_crests[g] for g in range(2)])
+    print(f"enhanced long wave, d0 = {FINE_D0}, seed {FINE_SEED}: a = {a * 1e3:.1f} mm, front {front:.3f} "
+          f"sqrt(g (h + a)), crests {crests[0]:.3f} / {crests[1]:.3f} of the Boussinesq reference")
+    assert np.all(np.abs(crests - 1.0) <= 0.10)
+    assert front == pytest.approx(1.0, abs=0.10)

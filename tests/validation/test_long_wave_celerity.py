@@ -35,7 +35,7 @@ a/h ~ 0.1 wave is itself ~5%, so a looser band would not tell sqrt(g h) from sqr
 
 Why the front and not the crest: the hump released by the column is not yet a solitary wave
 between the gauges. The Boussinesq reference of the same release (tests/validation/boussinesq.py)
-gives a front speed of 0.997 c but a crest (hump centroid) speed of 0.936 c - dispersion still
+gives a front speed of 0.998 c but a crest (hump centroid) speed of 0.933 c - dispersion still
 slows the crest - so a crest rule would fail a correct solver. The front (the steepest part of
 the record, and the first to pass) is also the least sensitive to surface noise.
 """
