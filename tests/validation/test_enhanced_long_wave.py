@@ -40,21 +40,23 @@ def reference_crests():
     return [_front(t, eta[:, g])[1] for g in range(2)]
 
 
+def _start(reference_crests, seed, d0=0.01):
+    """One start: [front speed / c, crest at 1 m / the reference's, crest at 2 m / the reference's]."""
+    sim = simulate("long_wave", ["scheme=enhanced", f"d0={d0}", f"start.seed={seed}"])
+    assert_conserved(sim.diagnostics, sim.counts)
+    rec = sim.recorder
+    t, eta = np.asarray(rec.times), np.asarray(rec.eta) - H
+    front, _, a = _speeds(t, eta, *rec.x_abs)
+    crests = [_front(t, eta[:, g])[1] / reference_crests[g] for g in range(2)]
+    print(f"enhanced long wave, d0 = {d0}, seed {seed}: a = {a * 1e3:.1f} mm, front {front:.3f} "
+          f"sqrt(g (h + a)), crests {crests[0]:.3f} / {crests[1]:.3f} of the Boussinesq reference")
+    return [front, *crests]
+
+
 @pytest.fixture(scope="module")
 def starts(reference_crests):
     """Per seed: the front speed / c and the crest at each gauge / the reference's."""
-    rows = []
-    for seed in SEEDS:
-        sim = simulate("long_wave", ["scheme=enhanced", f"start.seed={seed}"])
-        assert_conserved(sim.diagnostics, sim.counts)
-        rec = sim.recorder
-        t, eta = np.asarray(rec.times), np.asarray(rec.eta) - H
-        front, _, a = _speeds(t, eta, *rec.x_abs)
-        crests = [_front(t, eta[:, g])[1] / reference_crests[g] for g in range(2)]
-        print(f"enhanced long wave, d0 = 0.01, seed {seed}: a = {a * 1e3:.1f} mm, front {front:.3f} "
-              f"sqrt(g (h + a)), crests {crests[0]:.3f} / {crests[1]:.3f} of the Boussinesq reference")
-        rows.append([front, *crests])
-    return np.array(rows)
+    return np.array([_start(reference_crests, seed) for seed in SEEDS])
 
 
 def _summary(values):
@@ -85,19 +87,13 @@ FINE_SEED = 1
 
 
 @pytest.mark.slow
-def test_enhanced_long_wave_crests_converge_at_half_the_spacing(reference_crests):
+def test_enhanced_long_wave_within_10_percent_at_half_the_spacing(reference_crests):
     """At d0 = 0.005 (h/d0 = 40) one start's crests at 1 m and 2 m within 10% of the Boussinesq
     reference and its front within 10% of c (~2.5 min on one thread). Over seeds 1-15 at this
     d0 the crests lie at 1.012-1.057 / 0.965-1.027 of the reference and the fronts at
-    0.991-1.059 c, against 2 m crests down to 0.847 at d0 = 0.01; the ``paper`` scheme's 2 m
-    crest at d0 = 0.005 is 0.871 / 0.828 of it (seeds 1 / 2), outside the band."""
-    sim = simulate("long_wave", ["scheme=enhanced", f"d0={FINE_D0}", f"start.seed={FINE_SEED}"])
-    assert_conserved(sim.diagnostics, sim.counts)
-    rec = sim.recorder
-    t, eta = np.asarray(rec.times), np.asarray(rec.eta) - H
-    front, _, a = _speeds(t, eta, *rec.x_abs)
-    crests = np.array([_front(t, eta[:, g])[1] / reference_crests[g] for g in range(2)])
-    print(f"enhanced long wave, d0 = {FINE_D0}, seed {FINE_SEED}: a = {a * 1e3:.1f} mm, front {front:.3f} "
-          f"sqrt(g (h + a)), crests {crests[0]:.3f} / {crests[1]:.3f} of the Boussinesq reference")
-    assert np.all(np.abs(crests - 1.0) <= 0.10)
+    0.991-1.059 c (so a 5% bound on one start's front would test its bits: seed 11 is at 1.059),
+    against 2 m crests down to 0.847 at d0 = 0.01; the ``paper`` scheme's 2 m crest at
+    d0 = 0.005 is 0.871 / 0.828 of it (seeds 1 / 2), outside the band."""
+    front, *crests = _start(reference_crests, FINE_SEED, FINE_D0)
+    assert np.all(np.abs(np.array(crests) - 1.0) <= 0.10)
     assert front == pytest.approx(1.0, abs=0.10)
